@@ -103,7 +103,7 @@ class Body:
         while stack:
             path, part, parent = stack.pop()
             yield path, part, parent
-            stack.extend((path + (s,), c, part) for s, c in reversed(part.children))
+            stack.extend(((*path, s), c, part) for s, c in reversed(part.children))
 
     def at(self, path: Path) -> Part:
         """The part reached by following slots from the root."""

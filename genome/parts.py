@@ -55,7 +55,7 @@ class ServoSpec:
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One parameter of a parametric part, with its unit and allowed range."""
+    """One parameter of a parametric part, in SI units (files may use degrees)."""
 
     name: str
     unit: str
@@ -89,7 +89,7 @@ class PartSpec:
         """Diagonal inertia tensor (kg m^2) of a solid box of this size and mass."""
         x, y, z = self.size
         m = self.mass_kg
-        return np.diag([m * (y * y + z * z) / 12, m * (x * x + z * z) / 12, m * (x * x + y * y) / 12])
+        return np.diag([y * y + z * z, x * x + z * z, x * x + y * y]) * (m / 12)
 
 
 # Square connector face shared by every part, so any orientation of a child fits (mm: 34).
@@ -162,8 +162,8 @@ _CATALOGUE: dict[PartType, PartSpec] = {
         outputs=0,
         params=(
             ParamSpec("length", "m", 0.02, 0.10, 0.05),
-            ParamSpec("tilt", "deg", -90.0, 90.0, 0.0),
-            ParamSpec("rotation", "deg", 0.0, 180.0, 0.0),
+            ParamSpec("tilt", "rad", -math.pi / 2, math.pi / 2, 0.0),
+            ParamSpec("rotation", "rad", 0.0, math.pi, 0.0),
         ),
     ),
     PartType.TOUCH_SENSOR: PartSpec(
@@ -249,10 +249,8 @@ def slot_frame(part_type: PartType, slot: int, params: tuple[float, ...] = ()) -
             2: Slot((0.0, -y / 2, 0.0), (0.0, -1.0, 0.0), up),
         }[slot]
     if part_type is PartType.PARAMETRIC_JOINT:
-        length, tilt_deg, rotation_deg = params or default_params(part_type)
-        rot = rotation_matrix_x(math.radians(rotation_deg)) @ rotation_matrix_y(
-            -math.radians(tilt_deg)
-        )
+        length, tilt, rotation = params or default_params(part_type)
+        rot = rotation_matrix_x(rotation) @ rotation_matrix_y(-tilt)
         normal = rot @ np.array([1.0, 0.0, 0.0])
         tangent = rot @ np.array([0.0, 0.0, 1.0])
         return Slot(

@@ -1,6 +1,11 @@
-"""The one error every genome reader raises: it names the file and line."""
+"""What every genome reader shares: the file error that names FILE:LINE, and the parse
+result that remembers each part's line so validation errors can point at it."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from genome.genome import Genome
 
 
 class GenomeFileError(ValueError):
@@ -14,3 +19,12 @@ class GenomeFileError(ValueError):
 
     def __str__(self) -> str:
         return f"{self.source}:{self.line if self.line is not None else 0}: {self.message}"
+
+
+@dataclass(frozen=True)
+class ParsedGenome:
+    """A genome as read from a file, with the (1-based) line on which each part was defined."""
+
+    genome: Genome
+    source: str
+    line_of: dict[str, int] = field(default_factory=dict)
