@@ -45,16 +45,37 @@ class PartPose:
         return point, self.rotation[:, 1].copy()
 
 
-def _rotate_about(v: FloatArray, axis: FloatArray, quarter_turns: int) -> FloatArray:
+V3 = tuple[float, float, float]
+
+
+def _cross(a: V3, b: V3) -> V3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _apply(r: tuple[V3, V3, V3], v: V3) -> V3:
+    """Rotation (given by its columns) applied to v."""
+    c0, c1, c2 = r
+    return (
+        c0[0] * v[0] + c1[0] * v[1] + c2[0] * v[2],
+        c0[1] * v[0] + c1[1] * v[1] + c2[1] * v[2],
+        c0[2] * v[0] + c1[2] * v[1] + c2[2] * v[2],
+    )
+
+
+def _rotate_about(v: V3, axis: V3, quarter_turns: int) -> V3:
     """Rotate v (perpendicular to the unit axis) by quarter_turns x 90 degrees."""
     k = quarter_turns % 4
-    cos, sin = ((1, 0), (0, 1), (-1, 0), (0, -1))[k]
-    return np.asarray(cos * v + sin * np.cross(axis, v))
+    if k == 0:
+        return v
+    if k == 2:
+        return (-v[0], -v[1], -v[2])
+    w = _cross(axis, v)
+    return w if k == 1 else (-w[0], -w[1], -w[2])
 
 
-def _grid_step(normal: FloatArray) -> tuple[int, int]:
+def _grid_step(normal: V3) -> tuple[int, int]:
     """The top-down grid step of a slot: the dominant horizontal direction, or none."""
-    nx, ny = float(normal[0]), float(normal[1])
+    nx, ny = normal[0], normal[1]
     if max(abs(nx), abs(ny)) < 0.5:
         return (0, 0)
     if abs(nx) >= abs(ny):
@@ -62,34 +83,61 @@ def _grid_step(normal: FloatArray) -> tuple[int, int]:
     return (0, 1 if ny > 0 else -1)
 
 
+@dataclass(frozen=True)
+class _Frame:
+    """Rest frame of one part in plain floats (fast path for validation)."""
+
+    part: Part
+    position: V3
+    rotation: tuple[V3, V3, V3]
+    size: V3
+    parent: int
+    grid: tuple[int, int]
+
+
+def _frames(body: Body) -> list[_Frame]:
+    core = body.root
+    identity: tuple[V3, V3, V3] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    out = [_Frame(core, (0.0, 0.0, 0.0), identity, part_size(core.type), -1, (0, 0))]
+    stack: list[tuple[int, int, Part]] = [(0, s, c) for s, c in reversed(core.children)]
+    while stack:
+        parent_index, slot, part = stack.pop()
+        pf = out[parent_index]
+        frame = slot_frame(pf.part.type, slot, pf.part.params)
+        p = _apply(pf.rotation, frame.position)
+        normal = _apply(pf.rotation, frame.normal)
+        tangent = _rotate_about(_apply(pf.rotation, frame.tangent), normal, part.orientation)
+        size = part_size(part.type, part.params)
+        h = size[0] / 2
+        position = (
+            pf.position[0] + p[0] + normal[0] * h,
+            pf.position[1] + p[1] + normal[1] * h,
+            pf.position[2] + p[2] + normal[2] * h,
+        )
+        gx, gy = _grid_step(normal)
+        grid = (pf.grid[0] + gx, pf.grid[1] + gy)
+        rotation = (normal, _cross(tangent, normal), tangent)
+        out.append(_Frame(part, position, rotation, size, parent_index, grid))
+        index = len(out) - 1
+        stack.extend((index, s, c) for s, c in reversed(part.children))
+    return out
+
+
 def poses(body: Body) -> list[PartPose]:
     """The rest pose of every part, depth-first from the core."""
-    core = body.root
-    out: list[PartPose] = [
-        PartPose(core.id, core.type, np.zeros(3), np.eye(3), part_size(core.type), None, (0, 0))
+    frames = _frames(body)
+    return [
+        PartPose(
+            f.part.id,
+            f.part.type,
+            np.array(f.position),
+            np.array(f.rotation).T,
+            f.size,
+            frames[f.parent].part.id if f.parent >= 0 else None,
+            f.grid,
+        )
+        for f in frames
     ]
-    stack: list[tuple[Part, PartPose]] = [(c, out[0]) for _, c in reversed(core.children)]
-    slots: list[int] = [s for s, _ in reversed(core.children)]
-    while stack:
-        part, parent_pose = stack.pop()
-        slot = slots.pop()
-        parent = body.part(parent_pose.part_id)
-        frame = slot_frame(parent.type, slot, parent.params)
-        r = parent_pose.rotation
-        anchor = parent_pose.position + r @ np.array(frame.position)
-        normal = r @ np.array(frame.normal)
-        tangent = _rotate_about(r @ np.array(frame.tangent), normal, part.orientation)
-        rotation = np.column_stack([normal, np.cross(tangent, normal), tangent])
-        size = part_size(part.type, part.params)
-        position = anchor + normal * (size[0] / 2)
-        gx, gy = _grid_step(normal)
-        grid = (parent_pose.grid[0] + gx, parent_pose.grid[1] + gy)
-        pose = PartPose(part.id, part.type, position, rotation, size, parent_pose.part_id, grid)
-        out.append(pose)
-        for s, c in reversed(part.children):
-            stack.append((c, pose))
-            slots.append(s)
-    return out
 
 
 def bounding_box(body: Body) -> tuple[FloatArray, FloatArray]:
@@ -98,16 +146,16 @@ def bounding_box(body: Body) -> tuple[FloatArray, FloatArray]:
     return corners.min(axis=0), corners.max(axis=0)
 
 
-def _axis_aligned(rotation: FloatArray) -> bool:
-    return bool(np.all(np.isclose(np.abs(rotation), np.round(np.abs(rotation)), atol=1e-9)))
+def _axis_aligned(rotation: tuple[V3, V3, V3]) -> bool:
+    return all(abs(c) < 1e-9 or abs(abs(c) - 1.0) < 1e-9 for col in rotation for c in col)
 
 
-def _obb_overlap(a: PartPose, b: PartPose, shrink: float) -> bool:
+def _obb_overlap(a: _Frame, b: _Frame, shrink: float) -> bool:
     """Separating-axis test of two boxes, each shrunk by `shrink` on every face."""
     ha = np.maximum(np.array(a.size) / 2 - shrink, 0.0)
     hb = np.maximum(np.array(b.size) / 2 - shrink, 0.0)
-    ra, rb = a.rotation, b.rotation
-    d = b.position - a.position
+    ra, rb = np.array(a.rotation).T, np.array(b.rotation).T
+    d = np.array(b.position) - np.array(a.position)
     axes = [ra[:, i] for i in range(3)] + [rb[:, i] for i in range(3)]
     axes += [np.cross(ra[:, i], rb[:, j]) for i in range(3) for j in range(3)]
     for axis in axes:
@@ -124,25 +172,24 @@ def _obb_overlap(a: PartPose, b: PartPose, shrink: float) -> bool:
 
 def intersections(body: Body, tolerance: float = CONTACT_TOLERANCE_M) -> list[tuple[str, str]]:
     """Pairs of part ids whose boxes overlap at rest (parent and child may touch)."""
-    ps = poses(body)
-    n = len(ps)
-    if n < 2:
+    fs = _frames(body)
+    if len(fs) < 2:
         return []
-    centres = np.array([p.position for p in ps])
-    halves = np.array(
-        [np.abs(p.rotation) @ np.maximum(np.array(p.size) / 2 - tolerance, 0) for p in ps]
-    )
-    lo, hi = centres - halves, centres + halves
+    centres = np.array([f.position for f in fs])
+    rotations = np.abs(np.array([f.rotation for f in fs]))  # n x column x row
+    halves = np.maximum(np.array([f.size for f in fs]) / 2 - tolerance, 0.0)
+    extents = np.einsum("ncr,nc->nr", rotations, halves)
+    lo, hi = centres - extents, centres + extents
     overlap = np.all((lo[:, None, :] < hi[None, :, :]) & (lo[None, :, :] < hi[:, None, :]), axis=2)
     ii, jj = np.nonzero(np.triu(overlap, k=1))
-    aligned = [_axis_aligned(p.rotation) for p in ps]
     found: list[tuple[str, str]] = []
     for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
-        a, b = ps[i], ps[j]
-        if a.parent_id == b.part_id or b.parent_id == a.part_id:
+        a, b = fs[i], fs[j]
+        if a.parent == j or b.parent == i:
             continue
-        if (aligned[i] and aligned[j]) or _obb_overlap(a, b, tolerance):
-            found.append((a.part_id, b.part_id))
+        aligned = _axis_aligned(a.rotation) and _axis_aligned(b.rotation)
+        if aligned or _obb_overlap(a, b, tolerance):
+            found.append((a.part.id, b.part.id))
     return found
 
 
