@@ -21,7 +21,7 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 typecheck: $(STAMP)
-	$(VENV)/bin/mypy genome tests bench
+	$(VENV)/bin/mypy genome firmware tests bench
 
 pytest: $(STAMP)
 	$(VENV)/bin/pytest -n 2

@@ -1,0 +1,1 @@
+"""What runs on the robot's Raspberry Pi: brains, learners, drivers, runtime."""

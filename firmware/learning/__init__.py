@@ -1,0 +1,5 @@
+"""Lifetime learners: ask for a policy, tell its fitness, checkpoint as JSON."""
+
+from firmware.learning.base import Learner
+
+__all__ = ["Learner"]
