@@ -12,14 +12,15 @@ from genome.body import Body
 class RoboGenBrain:
     """The brain section of a RoboGen text file, kept so nothing is lost.
 
-    hidden: (neuron id, part id, type) declarations; weights: (source part, source io,
-    target part, target io, weight); params: (part, io, values...) where values are a
-    bias, or "Oscillator" period phase gain.
+    hidden: (part id, neuron type) declarations (RoboGen attaches a hidden neuron to a part);
+    weights: (source part, source io, target part, target io, weight); params: (part, io,
+    neuron type, values), where type None is RoboGen's bias-only form (values = (bias,)) and
+    e.g. "Oscillator" has values (period, phase, gain).
     """
 
-    hidden: tuple[tuple[str, ...], ...] = ()
+    hidden: tuple[tuple[str, str], ...] = ()
     weights: tuple[tuple[str, int, str, int, float], ...] = ()
-    params: tuple[tuple[str, ...], ...] = ()
+    params: tuple[tuple[str, int, str | None, tuple[float, ...]], ...] = ()
 
     def hidden_count(self) -> int:
         """Number of hidden neurons declared."""
