@@ -74,9 +74,11 @@ def shape(part: Part) -> tuple[object, ...]:
     return (part.type, part.orientation, part.colour, part.params, kids)
 
 
-def check_result(result: VariationResult, limits: Limits) -> None:
+def check_result(result: VariationResult, limits: Limits, valid_parents: bool = True) -> None:
     if result.child is None:
         assert result.reason and result.reason != "ok"
+        # Valid parents may fail to fit, never be called invalid.
+        assert not valid_parents or "not valid" not in result.reason
         return
     body = result.child.body
     assert is_valid(body, limits)
@@ -161,7 +163,7 @@ def test_mutants_of_arbitrary_bodies_are_valid_or_refused(body: Body, seed: int)
         part_types=ALL_TYPES, p_duplicate_subtree=0.5, p_swap_subtree=0.5, p_add_part=0.5
     )
     result = mutate(Genome(body), seed, config)
-    check_result(result, config.limits)
+    check_result(result, config.limits, valid_parents=is_valid(body))
     if not is_valid(body):
         assert result.child is None and "not valid" in result.reason
 
