@@ -1,0 +1,48 @@
+"""Fitness of a gait evaluation: the RL PoWER reward (eq. 4.2) and the robot's weighted mix."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from firmware.brains.json_fields import as_float
+
+
+def speed_m_s(dx_m: float, dy_m: float, dt_s: float) -> float:
+    """Straight-line speed (m/s) of a displacement (dx, dy) covered in dt seconds."""
+    as_float(dx_m, "dx_m")
+    as_float(dy_m, "dy_m")
+    as_float(dt_s, "dt_s", low=0.0, low_open=True)
+    return math.hypot(dx_m, dy_m) / dt_s
+
+
+def rlpower_reward(dx_m: float, dy_m: float, dt_s: float) -> float:
+    """Eq. 4.2: R = (100 * sqrt(dx^2 + dy^2) / dt)^6, i.e. (speed in cm/s)^6."""
+    return (100.0 * speed_m_s(dx_m, dy_m, dt_s)) ** 6
+
+
+@dataclass(frozen=True)
+class FitnessWeights:
+    """Fitness = path * path length + displacement * straight distance + light * light level."""
+
+    path: float = 1.0
+    displacement: float = 5.0
+    light: float = 2.0  # the 2016 robot added the normalised light level (0..1)
+
+    def __post_init__(self) -> None:
+        as_float(self.path, "fitness weight path")
+        as_float(self.displacement, "fitness weight displacement")
+        as_float(self.light, "fitness weight light")
+
+    def score(self, path_m: float, displacement_m: float, light: float = 0.0) -> float:
+        """Weighted fitness of one window: path length and displacement (m), light (0..1)."""
+        as_float(path_m, "path_m", low=0.0)
+        as_float(displacement_m, "displacement_m", low=0.0)
+        as_float(light, "light", 0.0, 1.0)
+        return self.path * path_m + self.displacement * displacement_m + self.light * light
+
+
+# The robot baby of the 2016 proof of concept: 1 * path + 5 * displacement + 2 * light.
+ROBOT_BABY = FitnessWeights()
+# Eq. 3.1 / 5.1 (online locomotion in simulation): f = v + 5 s, no light term.
+ONLINE_LOCOMOTION = FitnessWeights(path=1.0, displacement=5.0, light=0.0)
