@@ -1,6 +1,8 @@
 """`python -m genome check|convert|measure|distance|cross|random`: the genome on the command line.
 
-Wherever a command takes a genome, a zoo name (`spider9`) works as well as a path.
+Wherever a command takes a genome, a zoo name (`spider9`) works as well as a path. Files are
+held to Table 3.1's limits and zoo robots to their study's (see genome.zoo.ZOO_LIMITS) unless
+limit flags are given.
 """
 
 from __future__ import annotations
@@ -9,16 +11,17 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from genome.body import Body
-from genome.formats import read_genome, write_genome
+from genome.formats import limits_for, read_genome, write_genome
 from genome.formats.common import GenomeFileError
 from genome.genome import Genome
 from genome.parts import PartType
-from genome.validation import Limits
+from genome.validation import DEFAULT_LIMITS, Limits
 
 
 def _summary(name: str, genome: Genome) -> str:
@@ -32,12 +35,16 @@ def _summary(name: str, genome: Genome) -> str:
     )
 
 
-def _limits(args: argparse.Namespace) -> Limits:
-    return Limits(
-        min_parts=args.min_parts,
-        max_parts=args.max_parts,
-        servo_channels=args.servo_channels,
-    )
+def _limits(args: argparse.Namespace) -> Limits | None:
+    """The limits the flags ask for; None (each source's own default) when no flag is given."""
+    given = {
+        "min_parts": args.min_parts,
+        "max_parts": args.max_parts,
+        "max_outputs": args.max_outputs,
+        "servo_channels": args.servo_channels,
+    }
+    overrides = {k: v for k, v in given.items() if v is not None}
+    return replace(DEFAULT_LIMITS, **overrides) if overrides else None
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -63,7 +70,8 @@ def _cmd_measure(args: argparse.Namespace) -> int:
     from genome.measures import measure
 
     for ref in args.files:
-        values = measure(read_genome(ref, _limits(args)).body, _limits(args))
+        limits = _limits(args) or limits_for(ref)
+        values = measure(read_genome(ref, limits).body, limits)
         if args.json:
             print(json.dumps({"file": ref, **values}, sort_keys=True))
         else:
@@ -88,7 +96,7 @@ def _cmd_cross(args: argparse.Namespace) -> int:
 
     a = read_genome(args.a, _limits(args))
     b = read_genome(args.b, _limits(args))
-    config = VariationConfig(limits=_limits(args))
+    config = VariationConfig(limits=_limits(args) or DEFAULT_LIMITS)
     result = reproduce(a, b, np.random.default_rng(args.seed), config, child_name=args.name)
     if result.child is None:
         print(f"no viable child: {result.reason}", file=sys.stderr)
@@ -102,7 +110,7 @@ def _cmd_cross(args: argparse.Namespace) -> int:
 def _cmd_random(args: argparse.Namespace) -> int:
     from genome.variation import VariationConfig, random_genome
 
-    config = VariationConfig(limits=_limits(args))
+    config = VariationConfig(limits=_limits(args) or DEFAULT_LIMITS)
     genome = random_genome(np.random.default_rng(args.seed), config, name=args.name)
     write_genome(genome, Path(args.output))
     print(_summary(args.output, genome))
@@ -116,9 +124,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     def add(name: str, help_text: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text)
-        p.add_argument("--max-parts", type=int, default=Limits.max_parts)
-        p.add_argument("--min-parts", type=int, default=Limits.min_parts)
-        p.add_argument("--servo-channels", type=int, default=Limits.servo_channels)
+        p.add_argument("--max-parts", type=int, help=f"default {DEFAULT_LIMITS.max_parts}")
+        p.add_argument("--min-parts", type=int, help=f"default {DEFAULT_LIMITS.min_parts}")
+        p.add_argument("--max-outputs", type=int, help=f"default {DEFAULT_LIMITS.max_outputs}")
+        p.add_argument(
+            "--servo-channels", type=int, help=f"default {DEFAULT_LIMITS.servo_channels}"
+        )
         return p
 
     p = add("check", "validate genome files; one summary line each, FILE:LINE on errors")

@@ -16,8 +16,18 @@ from genome.measures import measure
 from genome.tree_distance import tree_edit_distance
 from genome.variation import VariationConfig, reproduce
 
-KEYS = ("parts", "active_hinges", "branching", "limbs", "length_of_limbs", "coverage",
-        "joints", "proportion", "symmetry", "size")
+KEYS = (
+    "parts",
+    "active_hinges",
+    "branching",
+    "limbs",
+    "length_of_limbs",
+    "coverage",
+    "joints",
+    "proportion",
+    "symmetry",
+    "size",
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -32,15 +42,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     spider = read_genome("listing-spider")
     gecko = read_genome("listing-gecko")
     print("Parents (thesis Listings 5.1 and 5.2):")
-    rows = [("", *KEYS)]
+    rows: list[tuple[str, ...]] = [("", *KEYS)]
     for g in (spider, gecko):
         m = measure(g.body)
         rows.append((g.name or "?", *(f"{m[k]:.3g}" for k in KEYS)))
     child = None
     seed = args.seed
     for attempt in range(100):
-        result = reproduce(spider, gecko, np.random.default_rng(seed + attempt),
-                           VariationConfig(), child_name="child")
+        result = reproduce(
+            spider,
+            gecko,
+            np.random.default_rng(seed + attempt),
+            VariationConfig(),
+            child_name="child",
+        )
         if result.child is not None:
             child, seed = result.child, seed + attempt
             break
@@ -53,9 +68,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for r in rows:
         print("  " + "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)))
-    print(f"\nTree edit distance spider-gecko {tree_edit_distance(spider.body, gecko.body)}, "
-          f"child-spider {tree_edit_distance(child.body, spider.body)}, "
-          f"child-gecko {tree_edit_distance(child.body, gecko.body)}")
+    print(
+        f"\nTree edit distance spider-gecko {tree_edit_distance(spider.body, gecko.body)}, "
+        f"child-spider {tree_edit_distance(child.body, spider.body)}, "
+        f"child-gecko {tree_edit_distance(child.body, gecko.body)}"
+    )
     print(f"\nChild (seed {seed}); operations:")
     for op in child.lineage.operations:
         print(f"  {op}")

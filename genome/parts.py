@@ -234,10 +234,14 @@ def slot_frame(part_type: PartType, slot: int, params: tuple[float, ...] = ()) -
     x, y, _ = s.size
     up = (0.0, 0.0, 1.0)
     if part_type is PartType.CORE:
-        # RoboGen: 0 left (-x), 1 right (+x), 2 front (-y), 3 back (+y).
+        # RoboGen: 0 left (-x), 1 right (+x), 2 front (-y), 3 back (+y). As in RoboGen's
+        # core model, the side faces' tangent is horizontal (+y) and the front and back
+        # faces' is vertical: a child on slot 0 or 1 needs orientation 1 to sit like one on
+        # slot 2 or 3 (thesis Listing 5.1 turns exactly those hinges).
+        side = (0.0, 1.0, 0.0)
         return {
-            0: Slot((-x / 2, 0.0, 0.0), (-1.0, 0.0, 0.0), up),
-            1: Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), up),
+            0: Slot((-x / 2, 0.0, 0.0), (-1.0, 0.0, 0.0), side),
+            1: Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), side),
             2: Slot((0.0, -y / 2, 0.0), (0.0, -1.0, 0.0), up),
             3: Slot((0.0, y / 2, 0.0), (0.0, 1.0, 0.0), up),
         }[slot]

@@ -131,14 +131,28 @@ def check_parsed(parsed: ParsedGenome, limits: Limits = DEFAULT_LIMITS) -> None:
         )
 
 
-def read_genome(ref: str | Path, limits: Limits = DEFAULT_LIMITS, check: bool = True) -> Genome:
+def limits_for(ref: str | Path) -> Limits:
+    """The limits a genome reference is held to by default: Table 3.1 for a file, the
+    study's limits (genome.zoo.ZOO_LIMITS) for a zoo robot."""
+    if Path(ref).exists():
+        return DEFAULT_LIMITS
+    from genome import zoo
+
+    return zoo.ZOO_LIMITS
+
+
+def read_genome(ref: str | Path, limits: Limits | None = None, check: bool = True) -> Genome:
     """Read a genome from a path or a zoo name (which also names it); with check, an invalid
-    body is an error too, at the line of the part at fault."""
+    body is an error too, at the line of the part at fault.
+
+    Without explicit limits a file is held to Table 3.1 (DEFAULT_LIMITS) and a zoo robot to
+    the limits its study used (genome.zoo.ZOO_LIMITS: the large ch. 4 robots exceed Table 3.1).
+    """
     path = resolve(ref)
     fmt = format_of(path)
     parsed = parse_text(read_text_file(path), fmt, str(path))
     if check:
-        check_parsed(parsed, limits)
+        check_parsed(parsed, limits or limits_for(ref))
     genome = parsed.genome
     if genome.name is None and not Path(ref).exists():
         # Read by zoo name: the robot is called that.

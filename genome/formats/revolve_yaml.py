@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any, TypeVar
 
 import yaml
@@ -62,6 +63,11 @@ _SLOTS_FROM_REVOLVE: dict[PartType, dict[int, int]] = {
     PartType.TOUCH_SENSOR: {},
     PartType.LIGHT_SENSOR: {},
 }
+
+# Revolve's core gives all four faces a vertical tangent; ours (RoboGen's) gives the left
+# and right faces a horizontal one, a quarter turn away (+1 on the left, -1 on the right, about
+# the outward normal). Children on those faces shift their orientation by this much on reading.
+_CORE_ORIENTATION_SHIFT = {0: -1, 1: 1}
 
 _TOP_KEYS = ("id", "body", "brain", "tol")
 _PART_KEYS = ("id", "type", "orientation", "params", "children", "slot")
@@ -247,7 +253,11 @@ class _Reader:
                 slot = _revolve_slot(key)
                 if slot not in slots:
                     raise self.error(child_node, _bad_slot(part_id, part_type, key))
-                children.append((slots[slot], self.part(child_node, depth + 1)))
+                child = self.part(child_node, depth + 1)
+                if part_type is PartType.CORE and slots[slot] in _CORE_ORIENTATION_SHIFT:
+                    turned = (child.orientation + _CORE_ORIENTATION_SHIFT[slots[slot]]) % 4
+                    child = replace(child, orientation=turned)
+                children.append((slots[slot], child))
         children.sort(key=lambda sc: sc[0])
         return Part(part_id, part_type, orientation, colour, params, tuple(children))
 
@@ -316,11 +326,11 @@ def parse_revolve_yaml(text: str, source: str = "<string>") -> ParsedGenome:
     return _Reader(text, source).genome()
 
 
-def _part_doc(part: Part) -> dict[str, Any]:
+def _part_doc(part: Part, shift: int = 0) -> dict[str, Any]:
     doc: dict[str, Any] = {
         "id": part.id,
         "type": _revolve_name(part.type),
-        "orientation": part.orientation * 90,
+        "orientation": ((part.orientation - shift) % 4) * 90,
     }
     params: dict[str, float] = {}
     if part.colour is not None:
@@ -341,7 +351,8 @@ def _part_doc(part: Part) -> dict[str, Any]:
     for slot, child in part.children:
         if slot not in to_revolve:
             raise ValueError(f"part {part.id}: {part.type.value} has no slot {slot}")
-        children[to_revolve[slot]] = _part_doc(child)
+        shift = _CORE_ORIENTATION_SHIFT.get(slot, 0) if part.type is PartType.CORE else 0
+        children[to_revolve[slot]] = _part_doc(child, shift)
     if children:
         doc["children"] = dict(sorted(children.items()))
     return doc

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from genome.formats import read_genome
+from genome.zoo import ZOO_LIMITS
 
 MEASURE_KEYS = {
     "parts",
@@ -41,8 +42,8 @@ def test_check_prints_one_line_per_valid_file_and_file_line_for_invalid(tmp_path
     proc = run("check", "spider9", "gecko7", str(bad))
     assert proc.returncode == 1
     lines = proc.stdout.strip().splitlines()
-    assert lines[0].startswith("spider9: ok, 9 parts")
-    assert lines[1].startswith("gecko7: ok, 7 parts")
+    assert lines[0].startswith("spider9: ok, 17 parts")
+    assert lines[1].startswith("gecko7: ok, 13 parts")
     assert lines[2].startswith(f"{bad}:2: ")
     assert run("check", "spider9").returncode == 0
 
@@ -65,7 +66,7 @@ def test_convert_round_trips_through_every_format(tmp_path: Path) -> None:
     for ext in ("yaml", "json", "txt"):
         out = tmp_path / f"babyC.{ext}"
         assert run("convert", "babyC", str(out)).returncode == 0
-        assert read_genome(out).body == read_genome("babyC").body
+        assert read_genome(out, ZOO_LIMITS).body == read_genome("babyC").body
 
 
 def test_measure_json_has_the_descriptors() -> None:
@@ -74,7 +75,7 @@ def test_measure_json_has_the_descriptors() -> None:
     rows = [json.loads(line) for line in proc.stdout.splitlines()]
     assert len(rows) == 2
     assert rows[0].keys() >= MEASURE_KEYS
-    assert rows[0]["parts"] == 9 and rows[1]["parts"] == 5
+    assert rows[0]["parts"] == 17 and rows[1]["parts"] == 9
 
 
 def test_distance_prints_an_integer() -> None:
@@ -99,6 +100,14 @@ def test_cross_and_random_are_seeded(tmp_path: Path) -> None:
     assert run("random", "--seed", "3", "-o", str(again)).returncode == 0
     assert first.read_text() == again.read_text()
     assert run("check", str(first)).returncode == 0
+
+
+def test_files_are_held_to_table_3_1_unless_flags_say_otherwise(tmp_path: Path) -> None:
+    out = tmp_path / "babyC.txt"
+    assert run("convert", "babyC", str(out)).returncode == 0
+    proc = run("check", str(out))
+    assert proc.returncode == 1 and "32 parts, more than the maximum 30" in proc.stdout
+    assert run("check", str(out), "--max-parts", "50", "--max-outputs", "16").returncode == 0
 
 
 def test_missing_file_and_unknown_zoo_name_are_clear_errors(tmp_path: Path) -> None:

@@ -31,10 +31,16 @@ def test_parts_sit_face_to_face_along_the_slot_normal() -> None:
 
 def test_orientation_turns_the_hinge_axis_about_the_slot_normal() -> None:
     by_id = {p.part_id: p for p in poses(spider9())}
-    _, axis0 = by_id["I2"].joint_axis()  # orientation 0: axis horizontal, across the limb
-    _, axis1 = by_id["I0"].joint_axis()  # orientation 1: turned 90 degrees -> vertical
-    assert np.allclose(np.abs(axis0), [1, 0, 0])
-    assert np.allclose(np.abs(axis1), [0, 0, 1])
+    # Front face (vertical tangent), orientation 0: axis horizontal across the limb (a lift).
+    _, front = by_id["I2"].joint_axis()
+    # Side face (horizontal tangent, as in RoboGen) turned by orientation 1: the same lift.
+    _, side = by_id["I0"].joint_axis()
+    assert np.allclose(np.abs(front), [1, 0, 0])
+    assert np.allclose(np.abs(side), [0, 1, 0])
+    # Unturned on a side face, the axis is vertical (the limb swings).
+    swing = Body(Part("E0", PartType.CORE, 0, None, (), ((1, leaf("I9", PartType.ACTIVE_HINGE)),)))
+    _, vertical = poses(swing)[1].joint_axis()
+    assert np.allclose(np.abs(vertical), [0, 0, 1])
     point, _ = by_id["I1"].joint_axis()
     assert math.isclose(float(point[0]), CORE_X / 2 + spec(PartType.ACTIVE_HINGE).axis_offset)
 
@@ -75,7 +81,7 @@ def test_tilted_parametric_joint_uses_exact_box_test() -> None:
         (0.05, math.pi / 2, 0.0),
         ((0, leaf("F0")),),
     )
-    body = Body(Part("E0", PartType.CORE, 0, None, (), ((1, bar),)))
+    body = Body(Part("E0", PartType.CORE, 0, None, (), ((2, bar),)))
     by_id = {p.part_id: p for p in poses(body)}
     assert by_id["F0"].position[2] > 0.02
     assert body_errors(body) == []

@@ -57,14 +57,15 @@ def asymmetric8() -> Body:
     brick Fe (1,-3).
     """
     fc = part("Fc", BRICK, (0, part("Id", HINGE, (0, part("Fe", BRICK)))))
-    fa = part("Fa", BRICK, (0, part("Ia", HINGE)), (1, part("Fb", BRICK)), (2, fc))
+    # Orientation 1 on the core's side face turns the brick's side slots horizontal.
+    fa = part("Fa", BRICK, (0, part("Ia", HINGE)), (1, part("Fb", BRICK)), (2, fc), orientation=1)
     return Body(part("E", CORE, (0, part("T", TOUCH)), (1, fa)))
 
 
 def stacked3() -> Body:
-    """A brick turned a quarter (orientation 1) on the core's right: its side slot 1 points up,
+    """A brick turned half (orientation 2) on the core's right: its side slot 1 points up,
     so brick Fb sits in the same grid cell (1, 0) as Fa."""
-    return Body(part("E", CORE, (1, part("Fa", BRICK, (1, part("Fb", BRICK)), orientation=1))))
+    return Body(part("E", CORE, (1, part("Fa", BRICK, (1, part("Fb", BRICK)), orientation=2))))
 
 
 def close(a: Descriptors, b: Descriptors) -> bool:

@@ -178,7 +178,8 @@ def test_babies_are_the_crossovers_the_thesis_names() -> None:
     gecko7, spider9 = zoo.load("gecko7").body, zoo.load("spider9").body
     baby_a = zoo.load("babyA").body
     # babyA: gecko7 whose core-slot-0 leg hinge carries a whole spider9 leg.
-    assert replaced(gecko7, (0, 0), spider9.at((0,))) == shape(baby_a.root)
+    # (All four spider9 legs are alike; the front one needs no side-face orientation shift.)
+    assert replaced(gecko7, (0, 0), spider9.at((2,))) == shape(baby_a.root)
 
     spider13, snake7 = zoo.load("spider13").body, zoo.load("snake7").body
     baby_b = zoo.load("babyB").body
