@@ -1,0 +1,274 @@
+"""A bank of hinge servos: slew-limited, ramped at start, relaxable, over pigpio or a PCA9685.
+
+The runtime calls `ServoBank.command(targets, dt)` once per tick. Every servo moves toward
+its target by at most `max_speed_rad_s * dt`; after a start (or a relax) the servos are
+switched on one after another and their speed limit rises from zero over `ramp_time_s`,
+because all servos lurching at once draw enough current to brown out a Raspberry Pi.
+Every pulse passes through the servo's calibration, which clamps it to the safe range.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import time
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from firmware.hal.buses import PigpioLike
+from firmware.hal.i2c_retry import DEFAULT_RETRY, RetryPolicy, with_retries
+from firmware.hal.pca9685 import CHANNELS as PCA9685_CHANNELS
+from firmware.hal.pca9685 import PCA9685
+from firmware.hal.pins import SERVO_GPIOS_2016
+from firmware.hal.servo_calibration import SERVO_FREQUENCY_HZ, ServoCalibration
+from genome.parts import MG90S
+
+DEFAULT_RAMP_TIME_S = 2.0
+DEFAULT_ENABLE_INTERVAL_S = 0.1
+
+
+class ServoBackend(Protocol):
+    """Something that sends servo pulses on numbered channels."""
+
+    @property
+    def channel_count(self) -> int:
+        """Number of channels (valid channels are 0..channel_count-1)."""
+        ...
+
+    def set_pulse_us(self, channel: int, pulse_us: int) -> None:
+        """Send pulses of `pulse_us` microseconds on a channel."""
+        ...
+
+    def set_off(self, channel: int) -> None:
+        """Stop a channel's pulses (the servo goes limp)."""
+        ...
+
+
+class PigpioServos:
+    """Servo pulses from pigpio (50 Hz, any GPIO); channel n is `gpios[n]`."""
+
+    def __init__(self, pi: PigpioLike, gpios: Sequence[int] = SERVO_GPIOS_2016) -> None:
+        if len(set(gpios)) != len(gpios):
+            raise ValueError(f"PigpioServos: GPIOs used twice in {list(gpios)}")
+        self.pi = pi
+        self.gpios = tuple(gpios)
+
+    @property
+    def channel_count(self) -> int:
+        """Number of servo GPIOs."""
+        return len(self.gpios)
+
+    def set_pulse_us(self, channel: int, pulse_us: int) -> None:
+        """Send pulses of `pulse_us` on the channel's GPIO."""
+        self.pi.set_servo_pulsewidth(self.gpios[channel], pulse_us)
+
+    def set_off(self, channel: int) -> None:
+        """Stop the channel's pulses (pulse width 0)."""
+        self.pi.set_servo_pulsewidth(self.gpios[channel], 0)
+
+
+class PCA9685Servos:
+    """Servo pulses from a PCA9685 (set up already); failed writes are retried, then skipped.
+
+    A write that still fails leaves the channel on its previous pulse (the chip keeps
+    sending it) and is counted in `write_failures`; the next command writes it again.
+    Unchanged channels are not rewritten, which keeps the bus quiet while servos hold.
+    """
+
+    def __init__(
+        self,
+        pca: PCA9685,
+        policy: RetryPolicy = DEFAULT_RETRY,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        self.pca = pca
+        self._policy = policy
+        self._sleep = sleep
+        self._sent: dict[int, int | None] = {}  # channel -> last counts written (None = off)
+        self.write_failures = 0
+
+    @property
+    def channel_count(self) -> int:
+        """The chip's 16 channels."""
+        return PCA9685_CHANNELS
+
+    def set_pulse_us(self, channel: int, pulse_us: int) -> None:
+        """Send pulses of `pulse_us` on a channel, unless it already sends them."""
+        counts = self.pca.pulse_counts(pulse_us)
+        if channel in self._sent and self._sent[channel] == counts:
+            return
+        self._write(channel, counts, lambda: self.pca.set_pulse_us(channel, pulse_us))
+
+    def set_off(self, channel: int) -> None:
+        """Switch a channel fully off."""
+        self._write(channel, None, lambda: self.pca.set_full_off(channel))
+
+    def _write(self, channel: int, counts: int | None, write: Callable[[], None]) -> None:
+        try:
+            with_retries(write, self._policy, self._sleep)
+        except OSError:
+            self.write_failures += 1
+            self._sent.pop(channel, None)
+            return
+        self._sent[channel] = counts
+
+
+class ServoBank:
+    """The robot's hinge servos, in hinge order: targets in radians, pulses out."""
+
+    def __init__(
+        self,
+        backend: ServoBackend,
+        calibrations: Sequence[ServoCalibration],
+        max_speed_rad_s: float = MG90S.speed_rad_s,
+        ramp_time_s: float = DEFAULT_RAMP_TIME_S,
+        enable_interval_s: float = DEFAULT_ENABLE_INTERVAL_S,
+        start_angles: ArrayLike | None = None,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        channels = [c.channel for c in calibrations]
+        if len(set(channels)) != len(channels):
+            raise ValueError(f"ServoBank: servo channels used twice in {channels}")
+        for channel in channels:
+            if channel >= backend.channel_count:
+                raise ValueError(
+                    f"ServoBank: servo channel {channel} does not exist "
+                    f"(the backend has {backend.channel_count})"
+                )
+        for name, value in (
+            ("max_speed_rad_s", max_speed_rad_s),
+            ("ramp_time_s", ramp_time_s),
+            ("enable_interval_s", enable_interval_s),
+        ):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"ServoBank: {name} must be >= 0, got {value}")
+        if max_speed_rad_s == 0.0:
+            raise ValueError("ServoBank: max_speed_rad_s must be > 0")
+        self.backend = backend
+        self.calibrations = tuple(calibrations)
+        self.max_speed_rad_s = max_speed_rad_s
+        self.ramp_time_s = ramp_time_s
+        self.enable_interval_s = enable_interval_s
+        self._sleep = sleep
+        self._limits = np.array([c.angle_limits_rad for c in self.calibrations]).reshape(-1, 2)
+        start = np.zeros(len(self.calibrations)) if start_angles is None else start_angles
+        self._positions = self._checked(start, "start_angles")
+        self._relaxed = True
+        self._since_start = 0.0
+
+    @property
+    def servo_count(self) -> int:
+        """Number of servos (= hinges)."""
+        return len(self.calibrations)
+
+    @property
+    def positions(self) -> NDArray[np.float64]:
+        """Where each servo was last sent (rad), or is assumed to be while relaxed."""
+        return self._positions.copy()
+
+    @property
+    def relaxed(self) -> bool:
+        """Whether the pulses are off (the next command starts a ramp)."""
+        return self._relaxed
+
+    def speed_limits(self) -> NDArray[np.float64]:
+        """Each servo's current speed limit (rad/s): 0 until it is enabled, then ramping up."""
+        since_enable = self._since_start - self.enable_interval_s * np.arange(self.servo_count)
+        if self.ramp_time_s == 0.0:
+            fraction = (since_enable >= 0.0).astype(float)
+        else:
+            fraction = np.clip(since_enable / self.ramp_time_s, 0.0, 1.0)
+        return self.max_speed_rad_s * fraction
+
+    def command(self, targets_rad: ArrayLike, dt: float) -> NDArray[np.float64]:
+        """Move every servo toward its target for one tick of `dt` seconds; new positions."""
+        targets = np.clip(self._checked(targets_rad, "targets"), *self._limits.T)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"ServoBank.command: dt must be > 0, got {dt}")
+        if self._relaxed:
+            self._relaxed = False
+            self._since_start = 0.0
+        self._since_start += dt
+        limits = self.speed_limits()
+        step = np.clip(targets - self._positions, -limits * dt, limits * dt)
+        self._positions = self._positions + step
+        for i, calibration in enumerate(self.calibrations):
+            if limits[i] > 0.0:
+                pulse = round(calibration.pulse_us(float(self._positions[i])))
+                self.backend.set_pulse_us(calibration.channel, pulse)
+        return self.positions
+
+    def relax(self) -> None:
+        """Switch every servo's pulses off; the next command ramps up again."""
+        for calibration in self.calibrations:
+            self.backend.set_off(calibration.channel)
+        self._relaxed = True
+
+    def park(
+        self, angles_rad: ArrayLike | None = None, tick_s: float = 1 / SERVO_FREQUENCY_HZ
+    ) -> int:
+        """Move (slew-limited, ramped if relaxed) to a pose and hold it; returns ticks taken."""
+        angles = np.zeros(self.servo_count) if angles_rad is None else angles_rad
+        goal = np.clip(self._checked(angles, "park angles"), *self._limits.T)
+        span = float(np.max(self._limits[:, 1] - self._limits[:, 0], initial=0.0))
+        worst_s = (
+            self.ramp_time_s
+            + self.enable_interval_s * self.servo_count
+            + span / self.max_speed_rad_s
+        )
+        for tick in range(1, math.ceil(worst_s / tick_s) + 2):
+            self.command(goal, tick_s)
+            self._sleep(tick_s)
+            if np.allclose(self._positions, goal, rtol=0.0, atol=1e-9):
+                return tick
+        raise AssertionError("unreachable: the slew limit reaches any pose within worst_s")
+
+    def _checked(self, values: ArrayLike, name: str) -> NDArray[np.float64]:
+        array = np.asarray(values, dtype=float)
+        if array.shape != (self.servo_count,):
+            raise ValueError(
+                f"ServoBank: {name} must have {self.servo_count} values, got shape {array.shape}"
+            )
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"ServoBank: {name} contain non-finite values: {array.tolist()}")
+        return array
+
+
+class Relaxable(Protocol):
+    """Anything that can switch its actuators off."""
+
+    def relax(self) -> None:
+        """Switch the actuators off."""
+        ...
+
+
+def relax_on_signals(
+    target: Relaxable, signums: Sequence[int] = (signal.SIGTERM, signal.SIGINT)
+) -> Callable[[], None]:
+    """Make SIGTERM/SIGINT relax the servos first, then act as before; returns an undo."""
+    previous = {signum: signal.getsignal(signum) for signum in signums}
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        target.relax()
+        before = previous[signum]
+        if before is signal.SIG_IGN:
+            return
+        if callable(before):
+            before(signum, frame)
+        elif signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        else:
+            raise SystemExit(128 + signum)
+
+    for signum in signums:
+        signal.signal(signum, handler)
+
+    def restore() -> None:
+        for signum, before in previous.items():
+            signal.signal(signum, signal.SIG_DFL if before is None else before)
+
+    return restore
