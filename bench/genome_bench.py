@@ -27,7 +27,7 @@ def files_per_second(seconds: float = 2.0) -> float:
     while time.perf_counter() - start < seconds:
         for name, text in texts:
             parsed = parse_text(text, "txt", name)
-            assert not body_errors(parsed.genome.body)
+            assert not body_errors(parsed.genome.body, zoo.ZOO_LIMITS)
             count += 1
     return count / (time.perf_counter() - start)
 
@@ -58,15 +58,15 @@ def offspring_per_second(parents: list[Genome], seconds: float = 3.0) -> tuple[f
     return made / elapsed, made / tries
 
 
-def distance_ms(parents: list[Genome], pairs: int = 50) -> tuple[float, float]:
-    """Median and max milliseconds for the tree edit distance of two 30-part bodies."""
+def distance_ms(parents: list[Genome], pairs: int = 100) -> tuple[float, float, float]:
+    """Median, p90 and max milliseconds for the tree edit distance of two 30-part bodies."""
     times = []
     for k in range(pairs):
         a, b = parents[k % len(parents)], parents[(k + 1) % len(parents)]
         start = time.perf_counter()
         tree_edit_distance(a.body, b.body)
         times.append((time.perf_counter() - start) * 1e3)
-    return statistics.median(times), max(times)
+    return statistics.median(times), statistics.quantiles(times, n=10)[-1], max(times)
 
 
 def main() -> None:
@@ -79,9 +79,11 @@ def main() -> None:
         f"offspring of 30-part parents: {kids:,.0f} children/s, {share:.0%} of attempts viable"
         "  (target >= 1,000/s)"
     )
-    median, worst = distance_ms(parents)
-    print(f"tree edit distance, 30 vs 30 parts: median {median:.2f} ms, max {worst:.2f} ms"
-          "  (target <= 20 ms)")
+    median, p90, worst = distance_ms(parents)
+    print(
+        f"tree edit distance, 30 vs 30 parts: median {median:.2f} ms, p90 {p90:.2f} ms, "
+        f"max {worst:.2f} ms  (target <= 20 ms)"
+    )
     spider = read_genome("spider9")
     print(f"(spider9 canonical text is {len(format_genome(spider, 'txt'))} bytes)")
 

@@ -226,12 +226,9 @@ def default_params(part_type: PartType) -> tuple[float, ...]:
     return tuple(p.default for p in _CATALOGUE[part_type].params)
 
 
-def slot_frame(part_type: PartType, slot: int, params: tuple[float, ...] = ()) -> Slot:
-    """Frame of a child slot (RoboGen text numbering) in the part's own frame."""
-    s = _CATALOGUE[part_type]
-    if slot not in s.child_slots:
-        raise KeyError(f"{part_type.value} has no slot {slot}")
-    x, y, _ = s.size
+def _fixed_slots(part_type: PartType) -> dict[int, Slot]:
+    """Child-slot frames of a part type whose slots do not depend on parameters."""
+    x, y, _ = _CATALOGUE[part_type].size
     up = (0.0, 0.0, 1.0)
     if part_type is PartType.CORE:
         # RoboGen: 0 left (-x), 1 right (+x), 2 front (-y), 3 back (+y). As in RoboGen's
@@ -244,26 +241,41 @@ def slot_frame(part_type: PartType, slot: int, params: tuple[float, ...] = ()) -
             1: Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), side),
             2: Slot((0.0, -y / 2, 0.0), (0.0, -1.0, 0.0), up),
             3: Slot((0.0, y / 2, 0.0), (0.0, 1.0, 0.0), up),
-        }[slot]
+        }
     if part_type is PartType.FIXED_BRICK:
         # 0 opposite the parent, 1 the left side face (+y), 2 the right side face (-y).
         return {
             0: Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), up),
             1: Slot((0.0, y / 2, 0.0), (0.0, 1.0, 0.0), up),
             2: Slot((0.0, -y / 2, 0.0), (0.0, -1.0, 0.0), up),
-        }[slot]
-    if part_type is PartType.PARAMETRIC_JOINT:
-        length, tilt, rotation = params or default_params(part_type)
-        rot = rotation_matrix_x(rotation) @ rotation_matrix_y(-tilt)
-        normal = rot @ np.array([1.0, 0.0, 0.0])
-        tangent = rot @ np.array([0.0, 0.0, 1.0])
-        return Slot(
-            (length / 2, 0.0, 0.0),
-            (float(normal[0]), float(normal[1]), float(normal[2])),
-            (float(tangent[0]), float(tangent[1]), float(tangent[2])),
-        )
-    # Hinges: the one child slot is the far face.
-    return Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), up)
+        }
+    # Hinges: the one child slot is the far face. Sensors have none.
+    return {
+        s: Slot((x / 2, 0.0, 0.0), (1.0, 0.0, 0.0), up) for s in _CATALOGUE[part_type].child_slots
+    }
+
+
+_SLOTS = {t: _fixed_slots(t) for t in PartType if t is not PartType.PARAMETRIC_JOINT}
+
+
+def slot_frame(part_type: PartType, slot: int, params: tuple[float, ...] = ()) -> Slot:
+    """Frame of a child slot (RoboGen text numbering) in the part's own frame."""
+    if part_type is not PartType.PARAMETRIC_JOINT:
+        try:
+            return _SLOTS[part_type][slot]
+        except KeyError:
+            raise KeyError(f"{part_type.value} has no slot {slot}") from None
+    if slot != 0:
+        raise KeyError(f"{part_type.value} has no slot {slot}")
+    length, tilt, rotation = params or default_params(part_type)
+    rot = rotation_matrix_x(rotation) @ rotation_matrix_y(-tilt)
+    normal = rot @ np.array([1.0, 0.0, 0.0])
+    tangent = rot @ np.array([0.0, 0.0, 1.0])
+    return Slot(
+        (length / 2, 0.0, 0.0),
+        (float(normal[0]), float(normal[1]), float(normal[2])),
+        (float(tangent[0]), float(tangent[1]), float(tangent[2])),
+    )
 
 
 def part_size(part_type: PartType, params: tuple[float, ...] = ()) -> Vec3:

@@ -1,4 +1,7 @@
-"""Tree edit distance between two bodies (Zhang-Shasha, thesis §3.6 and ch. 10 Appendix B).
+"""Tree edit distance between two bodies (thesis §3.6 and ch. 10 Appendix B).
+
+The thesis used Zhang-Shasha; we compute the same optimal distance with APTED (the apted
+package), which is faster on bushy 30-part bodies (zss's worst pairs took over 20 ms).
 
 Every part is a node labelled (part type, slot in its parent); the core's slot is None.
 Children are ordered by slot. Costs follow the thesis:
@@ -20,10 +23,10 @@ from genome.body import Body, Part
 from genome.parts import PartType
 
 try:
-    import zss
+    from apted import APTED, Config
 except ImportError as error:  # pragma: no cover - depends on the installed extras
     raise ImportError(
-        "the tree edit distance needs zss: pip install 'triangle-of-life[measures]'"
+        "the tree edit distance needs apted: pip install 'triangle-of-life[measures]'"
     ) from error
 
 
@@ -51,26 +54,17 @@ def _label_tree(root: Part) -> _Node:
     return top
 
 
-def _children(node: _Node) -> list[_Node]:
-    return node.children
+class _Costs(Config):  # type: ignore[misc]
+    """APTED costs: insert and delete 1 (its defaults), relabel by type and slot."""
 
+    def rename(self, a: _Node, b: _Node) -> int:
+        return int(a.type is not b.type) + int(a.slot != b.slot)
 
-def _unit_cost(_node: _Node) -> int:
-    return 1
-
-
-def _update_cost(a: _Node, b: _Node) -> int:
-    return int(a.type is not b.type) + int(a.slot != b.slot)
+    def children(self, node: _Node) -> list[_Node]:
+        return node.children
 
 
 def tree_edit_distance(a: Body, b: Body) -> int:
     """Number of edits (add, remove, retype, re-slot a part) that turn body a into body b."""
-    distance = zss.distance(
-        _label_tree(a.root),
-        _label_tree(b.root),
-        _children,
-        insert_cost=_unit_cost,
-        remove_cost=_unit_cost,
-        update_cost=_update_cost,
-    )
+    distance = APTED(_label_tree(a.root), _label_tree(b.root), _Costs()).compute_edit_distance()
     return round(float(distance))

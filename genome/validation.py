@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from genome.body import Body, BodyError
+from genome.body import Body, BodyError, Part
 from genome.geometry import intersections
 from genome.parts import PartType, spec
 
@@ -31,20 +31,23 @@ def structural_errors(body: Body) -> list[BodyError]:
     if body.root.type is not PartType.CORE:
         errors.append(BodyError("the root must be a CoreComponent", body.root.id))
     seen: set[str] = set()
-    for path, part, parent in body.paths():
+    stack: list[tuple[Part, int, Part | None]] = [(body.root, -1, None)]
+    while stack:
+        part, slot, parent = stack.pop()
         if part.id in seen:
             errors.append(BodyError(f"duplicate part id {part.id!r}", part.id))
         seen.add(part.id)
-        if parent is not None and part.type is PartType.CORE:
-            errors.append(BodyError("a CoreComponent can only be the root", part.id))
-        if parent is not None and path[-1] not in spec(parent.type).child_slots:
-            errors.append(
-                BodyError(f"{parent.type.value} {parent.id} has no slot {path[-1]}", part.id)
-            )
+        if parent is not None:
+            if part.type is PartType.CORE:
+                errors.append(BodyError("a CoreComponent can only be the root", part.id))
+            if slot not in spec(parent.type).child_slots:
+                errors.append(
+                    BodyError(f"{parent.type.value} {parent.id} has no slot {slot}", part.id)
+                )
         if part.orientation not in (0, 1, 2, 3):
             errors.append(BodyError(f"orientation {part.orientation} not in 0-3", part.id))
-        slots = [s for s, _ in part.children]
-        if len(slots) != len(set(slots)):
+        slots = {s for s, _ in part.children}
+        if len(slots) != len(part.children):
             errors.append(BodyError("two children in one slot", part.id))
         ps = spec(part.type).params
         if len(part.params) != len(ps):
@@ -62,22 +65,28 @@ def structural_errors(body: Body) -> list[BodyError]:
                             f"{p.name} {value:g} {p.unit} outside {p.low:g}..{p.high:g}", part.id
                         )
                     )
+        stack.extend((c, s, part) for s, c in reversed(part.children))
     return errors
 
 
 def limit_errors(body: Body, limits: Limits = DEFAULT_LIMITS) -> list[BodyError]:
     """Violations of the size, input, output and servo-channel limits."""
+    n = inputs = outputs = servos = 0
+    for part in body.parts():
+        s = spec(part.type)
+        n += 1
+        inputs += s.inputs
+        outputs += s.outputs
+        servos += s.servo is not None
     errors: list[BodyError] = []
-    n = len(body)
     if n < limits.min_parts:
         errors.append(BodyError(f"{n} parts, fewer than the minimum {limits.min_parts}"))
     if n > limits.max_parts:
         errors.append(BodyError(f"{n} parts, more than the maximum {limits.max_parts}"))
-    if body.inputs() > limits.max_inputs:
-        errors.append(BodyError(f"{body.inputs()} inputs, more than {limits.max_inputs}"))
-    if body.outputs() > limits.max_outputs:
-        errors.append(BodyError(f"{body.outputs()} outputs, more than {limits.max_outputs}"))
-    servos = body.count(PartType.ACTIVE_HINGE)
+    if inputs > limits.max_inputs:
+        errors.append(BodyError(f"{inputs} inputs, more than {limits.max_inputs}"))
+    if outputs > limits.max_outputs:
+        errors.append(BodyError(f"{outputs} outputs, more than {limits.max_outputs}"))
     if servos > limits.servo_channels:
         errors.append(
             BodyError(f"{servos} servos, more than the {limits.servo_channels} servo channels")
