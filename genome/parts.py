@@ -104,7 +104,7 @@ MG90S = ServoSpec(
     speed_rad_s=5.24,  # RoboGen's loaded 50 rpm; the no-load figure is 10.5 rad/s
     range_rad=math.radians(45.0),
     neutral_pulse_us=1500.0,
-    pulse_us_per_rad=700.0 / math.radians(90.0),  # about 0.8 / 1.5 / 2.2 ms at -45/0/45 deg
+    pulse_us_per_rad=700.0 / math.radians(45.0),  # about 0.8 / 1.5 / 2.2 ms at -45/0/45 deg
 )
 
 HINGE_RANGE_RAD = math.radians(45.0)
