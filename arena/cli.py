@@ -1,0 +1,25 @@
+"""`python -m arena serve|calibrate|track ...`: the arena PC's commands."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+
+from arena.server import commands as server_commands
+from arena.vision import commands as vision_commands
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of `python -m arena`; each package registers its own commands."""
+    parser = argparse.ArgumentParser(prog="python -m arena", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    server_commands.register(sub)
+    vision_commands.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run an arena command; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    status: int = args.run(args)
+    return status

@@ -1,0 +1,1 @@
+"""Camera to floor: frame sources, calibration, marker detection, pose filtering."""
