@@ -1,0 +1,248 @@
+"""`python -m firmware run | selftest | calibrate | watchdog` (console script `tol-firmware`)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from firmware.config import ConfigError, RobotConfig, ServoConfig, load_config, write_config
+from firmware.hal.buses import HalError, i2c_scan
+from firmware.hal.servo_calibration import ServoCalibration
+from firmware.hal.status_led import LifeLed
+from firmware.runtime.hardware import RobotHardware, open_hardware
+from firmware.runtime.logs import setup_logging
+from firmware.runtime.service import BusFault, FirmwareRun, RunOptions
+from firmware.runtime.watchdog import Watchdog
+
+SWEEP_SPEED_RAD_S = 0.5
+TRIM_STEP_DEG = 1.0
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    host, _, port = text.rpartition(":")
+    if not host or not port.isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r}: expected HOST:PORT")
+    return host, int(port)
+
+
+def _fault(text: str) -> BusFault:
+    try:
+        return BusFault.parse(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m firmware", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    def common(name: str, help_text: str) -> argparse.ArgumentParser:
+        sub = commands.add_parser(name, help=help_text, description=help_text)
+        sub.add_argument("--config", type=Path, required=True, help="the robot's robot.toml")
+        sub.add_argument("--mock", action="store_true", help="emulated chips instead of buses")
+        sub.add_argument(
+            "--pigpiod", type=_host_port, help="pigpiod at HOST:PORT (overrides the config)"
+        )
+        return sub
+
+    run = common("run", "run the robot: brain, learner, tracking, watchdog")
+    run.add_argument("--duration", type=float, help="stop after this many seconds")
+    run.add_argument("--record", type=Path, help="CSV of every servo command")
+    run.add_argument(
+        "--mock-fault",
+        type=_fault,
+        action="append",
+        default=[],
+        help="inject an I2C fault in --mock: stuck:START:END or nack:PROB:START:END",
+    )
+    run.add_argument(
+        "--no-watchdog",
+        action="store_true",
+        help="do not start the watchdog process (when systemd runs tol-watchdog.service)",
+    )
+    selftest = common("selftest", "I2C scan, chip ids, light and IMU readings")
+    selftest.add_argument("--move", action="store_true", help="slow sweep, then the T pose")
+    common("calibrate", "interactive per-servo trim, saved back to the config")
+    watchdog = common("watchdog", "relax the servos when the firmware stops ticking")
+    watchdog.add_argument("--exit-with", type=int, help="exit when this firmware pid is gone")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        config = load_config(args.config)
+        if args.command == "run":
+            return _run(config, args)
+        if args.command == "selftest":
+            return _selftest(config, args, sys.stdout)
+        if args.command == "calibrate":
+            return _calibrate(config, args, sys.stdin, sys.stdout)
+        logger = setup_logging(None)
+        return Watchdog(config, logger, args.pigpiod, args.exit_with).run()
+    except (ConfigError, HalError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+def _run(config: RobotConfig, args: argparse.Namespace) -> int:
+    logger = setup_logging(config.paths.log)
+    options = RunOptions(
+        mock=args.mock,
+        pigpiod=args.pigpiod,
+        duration_s=args.duration,
+        record=args.record,
+        faults=tuple(args.mock_fault),
+        watchdog=not args.no_watchdog,
+        config_path=args.config.resolve(),
+    )
+    return FirmwareRun(config, options, logger).run()
+
+
+def _open(config: RobotConfig, args: argparse.Namespace) -> RobotHardware:
+    return open_hardware(config, args.mock, args.pigpiod)
+
+
+def _selftest(config: RobotConfig, args: argparse.Namespace, out: IO[str]) -> int:
+    hardware = _open(config, args)
+    hw = config.hardware
+    try:
+        if hardware.smbus is not None:
+            found = i2c_scan(hardware.smbus)
+            listed = " ".join(f"0x{a:02x}" for a in found) or "nothing"
+            print(f"I2C bus {hw.i2c_bus}: {listed}", file=out)
+        if hw.servo_backend == "pca9685":
+            print(f"PCA9685 at 0x{hw.pca9685_address:02x}: set up at 50 Hz", file=out)
+        if hardware.imu is not None:
+            sample = hardware.imu.read()
+            a, g = sample.value.acceleration, sample.value.rotation_rate
+            print(
+                f"IMU {hardware.imu.chip.name} at 0x{hw.imu_address:02x}: "
+                f"accel {a[0]:+.2f} {a[1]:+.2f} {a[2]:+.2f} m/s^2, "
+                f"gyro {g[0]:+.3f} {g[1]:+.3f} {g[2]:+.3f} rad/s"
+                + (" (STALE)" if sample.stale else ""),
+                file=out,
+            )
+        if hardware.light is not None:
+            light = hardware.light.read()
+            print(
+                f"light ({hw.light}) at 0x{hw.light_address:02x}: level {light.level:.3f}, "
+                f"raw {light.raw:g}" + (" (STALE)" if light.stale else ""),
+                file=out,
+            )
+        for state in (LifeLed.LEARNING, LifeLed.EVALUATING, LifeLed.FERTILE, LifeLed.MATING):
+            hardware.show(state)
+            time.sleep(0.0 if args.mock else 0.3)
+        if hardware.led is not None:
+            print("status LED: showed green, cyan, yellow, red", file=out)
+        if args.move:
+            _sweep(hardware, out)
+        print("selftest passed", file=out)
+        return 0
+    finally:
+        hardware.close()
+
+
+def _sweep(hardware: RobotHardware, out: IO[str]) -> None:
+    """Each servo slowly to its ends and back, then every hinge at 0 (the T pose)."""
+    bank = hardware.servos
+    tick = 0.02
+    bank.park(None, tick)
+    for i, calibration in enumerate(bank.calibrations):
+        low, high = calibration.angle_limits_rad
+        print(f"servo {i} (channel {calibration.channel}): sweep", file=out)
+        for goal in (low, high, 0.0):
+            while True:
+                targets = bank.positions
+                step = SWEEP_SPEED_RAD_S * tick
+                targets[i] += float(np.clip(goal - targets[i], -step, step))
+                bank.command(targets, tick)
+                time.sleep(tick if hardware.mock is None else 0.0)
+                if math.isclose(bank.positions[i], goal, abs_tol=1e-9):
+                    break
+    bank.park(None, tick)
+    print("T pose: every hinge at 0 - check alignment and inversion now", file=out)
+    time.sleep(0.0 if hardware.mock is not None else 5.0)
+
+
+def _calibrate(config: RobotConfig, args: argparse.Namespace, inp: IO[str], out: IO[str]) -> int:
+    """Per servo: '+'/'-' trim by one degree, a number sets the trim (deg), Enter = next."""
+    hardware = _open(config, args)
+    servos = list(config.hardware.servos)
+    try:
+        hardware.servos.park(None, 0.02)
+        print(
+            "Calibrate: each servo holds 0. '+'/'-' trim 1 degree, a number sets the trim "
+            "in degrees, 'i' toggles inversion, Enter moves on, 'q' saves and quits.",
+            file=out,
+        )
+        for i, servo in enumerate(servos):
+            calibration = servo.calibration
+            while True:
+                print(
+                    f"servo {i} (channel {calibration.channel}, {servo.hinge or 'hinge'}): "
+                    f"trim {math.degrees(calibration.trim_rad):+.1f} deg"
+                    f"{', inverted' if calibration.inverted else ''} > ",
+                    end="",
+                    file=out,
+                    flush=True,
+                )
+                line = inp.readline()
+                answer = line.strip()
+                if not line or answer in ("", "q"):
+                    break
+                trim_deg = math.degrees(calibration.trim_rad)
+                inverted = calibration.inverted
+                if answer in ("+", "-"):
+                    trim_deg += TRIM_STEP_DEG if answer == "+" else -TRIM_STEP_DEG
+                elif answer == "i":
+                    inverted = not inverted
+                else:
+                    try:
+                        trim_deg = float(answer)
+                    except ValueError:
+                        print(f"  not understood: {answer!r}", file=out)
+                        continue
+                try:
+                    calibration = _with(calibration, math.radians(trim_deg), inverted)
+                except ValueError as error:
+                    print(f"  {error}", file=out)
+                    continue
+                _hold_zero(hardware, calibration)
+            servos[i] = ServoConfig(calibration, servo.hinge)
+            if answer == "q" or not line:
+                break
+    finally:
+        hardware.close()
+    hardware_config = dataclasses.replace(config.hardware, servos=tuple(servos))
+    updated = config.replace(hardware=hardware_config)
+    write_config(updated, args.config)
+    print(f"saved {args.config}", file=out)
+    return 0
+
+
+def _with(calibration: ServoCalibration, trim_rad: float, inverted: bool) -> ServoCalibration:
+    return ServoCalibration(
+        calibration.channel,
+        calibration.pulse_at_minus_us,
+        calibration.pulse_at_zero_us,
+        calibration.pulse_at_plus_us,
+        inverted,
+        trim_rad,
+        calibration.range_rad,
+    )
+
+
+def _hold_zero(hardware: RobotHardware, calibration: ServoCalibration) -> None:
+    """Send the new calibration's zero pulse to one servo right away."""
+    pulse = round(calibration.pulse_us(0.0))
+    hardware.servos.backend.set_pulse_us(calibration.channel, pulse)

@@ -1,0 +1,322 @@
+"""`firmware run`: the core on the hardware at 50 Hz, the tracking worker, checkpoints, watchdog.
+
+Per tick (in the real-time loop): read the sensors, hand any finished window measurement to
+the core (which tells the learner and switches policy), tick the core, command the servos,
+show the LED, beat the heartbeat. Network requests and checkpoint writes happen in order on a
+worker thread, so a slow arena or SD card never stalls a tick. SIGTERM/SIGINT end the loop at
+the next tick; the servos are then relaxed on every way out (a Python error included).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import queue
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import IO
+
+from firmware.config import RobotConfig
+from firmware.runtime.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+from firmware.runtime.core import RobotCore, WindowEnd
+from firmware.runtime.hardware import RobotHardware, open_hardware
+from firmware.runtime.heartbeat import HeartbeatWriter
+from firmware.runtime.learners import make_learner
+from firmware.runtime.logs import log_event
+from firmware.runtime.runner import RealTimeRunner
+from firmware.tracking import TrackingClient, WindowMeasurement
+
+
+@dataclass(frozen=True)
+class BusFault:
+    """A fault injected into the mock I2C bus: `stuck` (OSError 110) or `nack` (121, random)."""
+
+    kind: str
+    start_s: float
+    end_s: float
+    probability: float = 1.0
+
+    @classmethod
+    def parse(cls, spec: str) -> BusFault:
+        """`stuck:START:END` or `nack:PROBABILITY:START:END` (seconds since start)."""
+        parts = spec.split(":")
+        try:
+            if parts[0] == "stuck" and len(parts) == 3:
+                return cls("stuck", float(parts[1]), float(parts[2]))
+            if parts[0] == "nack" and len(parts) == 4:
+                return cls("nack", float(parts[2]), float(parts[3]), float(parts[1]))
+        except ValueError:
+            pass
+        raise ValueError(
+            f"--mock-fault {spec!r}: expected stuck:START:END or nack:PROBABILITY:START:END"
+        )
+
+
+@dataclass
+class RunOptions:
+    """How `firmware run` was asked to run."""
+
+    mock: bool = False
+    pigpiod: tuple[str, int] | None = None
+    duration_s: float | None = None
+    record: Path | None = None
+    faults: Sequence[BusFault] = ()
+    watchdog: bool = True
+    config_path: Path | None = None
+
+
+@dataclass
+class _Job:
+    kind: str  # "start", "fetch", "save"
+    index: int = 0
+    window: WindowEnd | None = None
+    checkpoint: Checkpoint | None = None
+
+
+@dataclass
+class _Result:
+    window: WindowEnd
+    measurement: WindowMeasurement | None
+    error: str | None
+
+
+@dataclass
+class TrackingWorker:
+    """Runs tracking requests and checkpoint writes in order, off the tick thread."""
+
+    client: TrackingClient | None
+    checkpoint_path: Path
+    logger: logging.Logger
+    jobs: queue.Queue[_Job | None] = field(default_factory=queue.Queue)
+    results: queue.Queue[_Result] = field(default_factory=queue.Queue)
+
+    def __post_init__(self) -> None:
+        self._thread = threading.Thread(target=self._work, name="tracking", daemon=True)
+        self._thread.start()
+
+    def _work(self) -> None:
+        while True:
+            job = self.jobs.get()
+            if job is None:
+                return
+            try:
+                self._do(job)
+            except Exception as error:  # the worker must outlive any single failure
+                log_event(
+                    self.logger, "worker_error", logging.ERROR, job=job.kind, error=str(error)
+                )
+
+    def _do(self, job: _Job) -> None:
+        if job.kind == "save" and job.checkpoint is not None:
+            save_checkpoint(self.checkpoint_path, job.checkpoint)
+            log_event(
+                self.logger,
+                "checkpoint_saved",
+                evaluations=job.checkpoint.evaluations,
+                path=str(self.checkpoint_path),
+            )
+        elif job.kind == "start" and self.client is not None:
+            ok = self.client.start_window()
+            if not ok:
+                log_event(
+                    self.logger,
+                    "tracking_start_failed",
+                    logging.WARNING,
+                    index=job.index,
+                    error=self.client.last_error,
+                )
+        elif job.kind == "fetch" and job.window is not None:
+            measurement = self.client.fetch_measurement() if self.client is not None else None
+            error = None if self.client is None else self.client.last_error
+            self.results.put(_Result(job.window, measurement, error))
+
+    def stop(self, timeout_s: float) -> None:
+        """Finish queued jobs (pending checkpoints above all), then stop."""
+        self.jobs.put(None)
+        self._thread.join(timeout_s)
+
+
+def start_watchdog(config_path: Path, options: RunOptions) -> subprocess.Popen[bytes]:
+    """The separate watchdog process (survives our kill -9; relaxes through its own bus)."""
+    command = [sys.executable, "-m", "firmware", "watchdog", "--config", str(config_path)]
+    command += ["--exit-with", str(os.getpid())]
+    if options.pigpiod is not None:
+        command += ["--pigpiod", f"{options.pigpiod[0]}:{options.pigpiod[1]}"]
+    return subprocess.Popen(command, start_new_session=True)
+
+
+class FirmwareRun:
+    """One `firmware run`: set up, loop, and always relax on the way out."""
+
+    def __init__(self, config: RobotConfig, options: RunOptions, logger: logging.Logger) -> None:
+        self.config = config
+        self.options = options
+        self.logger = logger
+        self.stop_reason = "duration"
+
+    def _apply_faults(self, hardware: RobotHardware, t: float) -> None:
+        if hardware.mock is None:
+            return
+        bus = hardware.mock.smbus
+        stuck = any(f.kind == "stuck" and f.start_s <= t < f.end_s for f in self.options.faults)
+        nack = max(
+            (
+                f.probability
+                for f in self.options.faults
+                if f.kind == "nack" and f.start_s <= t < f.end_s
+            ),
+            default=0.0,
+        )
+        if stuck != bus.stuck:
+            (bus.stick if stuck else bus.unstick)()
+            log_event(self.logger, "mock_fault", fault="stuck", active=stuck, t=round(t, 3))
+        bus.nack_with_probability(nack)
+
+    def run(self) -> int:
+        """Run until the duration is over or a signal arrives; the exit status."""
+        config, options, logger = self.config, self.options, self.logger
+        resumed = load_checkpoint(config.paths.checkpoint, config.name, config.hinge_count)
+        learner = make_learner(config, None if resumed is None else resumed.learner)
+        core = RobotCore(config, learner, resumed)
+        log_event(
+            logger,
+            "start",
+            robot=config.name,
+            marker=config.marker_id,
+            hinges=config.hinge_count,
+            backend=config.hardware.servo_backend,
+            mock=options.mock,
+            learner=config.learner.algorithm,
+            resumed_evaluations=None if resumed is None else resumed.evaluations,
+        )
+        client = None
+        if learner is not None:
+            client = TrackingClient(
+                config.tracking.url,
+                config.marker_id,
+                config.arena_key,
+                config.tracking.timeout_s,
+                config.tracking.retries,
+            )
+        record: IO[str] | None = None
+        if options.record is not None:
+            options.record.parent.mkdir(parents=True, exist_ok=True)
+            record = options.record.open("w", encoding="utf-8", buffering=1 << 16)
+        hardware = open_hardware(config, options.mock, options.pigpiod, record)
+        worker = TrackingWorker(client, config.paths.checkpoint, logger)
+        heartbeat = HeartbeatWriter(config.paths.heartbeat)
+        watchdog = None
+        if options.watchdog and options.config_path is not None:
+            if options.mock and options.pigpiod is None:
+                log_event(logger, "watchdog_skipped", reason="in-process mock buses")
+            else:
+                watchdog = start_watchdog(options.config_path, options)
+        runner = RealTimeRunner(1.0 / config.tick_rate_hz)
+        previous = {
+            signum: signal.signal(signum, self._on_signal(runner))
+            for signum in (signal.SIGTERM, signal.SIGINT)
+        }
+        period = 1.0 / config.tick_rate_hz
+        health = {"imu": False, "light": False}
+        status = 0
+        try:
+
+            def step(t: float, late: float) -> None:
+                if late > config.watchdog_timeout_s and not hardware.servos.relaxed:
+                    hardware.relax()  # the watchdog relaxed them too: ramp up again
+                    log_event(logger, "stall", logging.WARNING, late_s=round(late, 4))
+                self._apply_faults(hardware, t)
+                sensors = hardware.read_sensors()
+                for name, stale in (
+                    ("imu", hardware.health.imu_stale),
+                    ("light", hardware.health.light_stale),
+                ):
+                    if stale != health[name]:
+                        health[name] = stale
+                        event = "sensor_stale" if stale else "sensor_fresh"
+                        log_event(
+                            logger,
+                            event,
+                            logging.WARNING if stale else logging.INFO,
+                            sensor=name,
+                            t=round(t, 3),
+                        )
+                while not worker.results.empty():
+                    result = worker.results.get_nowait()
+                    evaluation = core.complete(
+                        result.window.index, result.measurement, result.window.light_mean
+                    )
+                    log_event(
+                        logger,
+                        "evaluation",
+                        index=evaluation.index,
+                        fitness=evaluation.fitness,
+                        valid=evaluation.fitness is not None,
+                        reason=evaluation.reason,
+                        tracking_error=None if evaluation.fitness is not None else result.error,
+                        evaluations=core.evaluations,
+                        best_fitness=core.best_fitness,
+                    )
+                    worker.jobs.put(_Job("save", checkpoint=evaluation.checkpoint))
+                out = core.tick(t, sensors)
+                hardware.servos.command(out.targets_rad, period)
+                hardware.show(out.led)
+                if out.window_started is not None:
+                    worker.jobs.put(_Job("start", out.window_started))
+                    log_event(logger, "window_start", index=out.window_started, t=round(t, 3))
+                if out.window_end is not None:
+                    worker.jobs.put(_Job("fetch", window=out.window_end))
+                    log_event(
+                        logger,
+                        "window_end",
+                        index=out.window_end.index,
+                        t=round(t, 3),
+                        light_mean=out.window_end.light_mean,
+                    )
+                heartbeat.beat()
+
+            stats = runner.run(step, options.duration_s)
+        except Exception as error:
+            status = 1
+            log_event(logger, "crash", logging.ERROR, error=repr(error))
+            stats = runner.stats()
+            logger.exception("traceback")
+        finally:
+            hardware.close()
+            heartbeat.stopped()
+            heartbeat.close()
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+        worker.stop(timeout_s=2.0 * config.tracking.timeout_s * (config.tracking.retries + 1))
+        if record is not None:
+            record.close()
+        if watchdog is not None:
+            try:
+                watchdog.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                watchdog.terminate()
+        backend = hardware.servos.backend
+        write_failures = getattr(getattr(backend, "inner", backend), "write_failures", None)
+        log_event(
+            logger,
+            "stop",
+            reason=self.stop_reason,
+            evaluations=core.evaluations,
+            invalid_evaluations=core.invalid_evaluations,
+            servo_write_failures=write_failures,
+            **stats.to_json(),
+        )
+        return status
+
+    def _on_signal(self, runner: RealTimeRunner) -> Callable[[int, FrameType | None], None]:
+        def handler(signum: int, frame: FrameType | None) -> None:
+            self.stop_reason = signal.Signals(signum).name
+            runner.stop_event.set()
+
+        return handler

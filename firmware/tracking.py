@@ -1,0 +1,131 @@
+"""Client of the arena's tracking server: start an evaluation window, fetch its fitness.
+
+API (DESIGN.md "Arena HTTP API"), JSON over HTTP:
+  POST <url>/api/tracking/<marker>/start    -> 2xx (the window restarts now)
+  GET  <url>/api/tracking/<marker>/fitness  -> {"displacement_m": float, "path_length_m": float,
+                                               "duration_s": float}
+(the arena's `displacement`, `path`, `duration` (no unit suffix) are accepted too; a body
+with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no fitness.)
+When the robot has an arena key, every request carries it in the `X-Arena-Key` header.
+Every request has a timeout and a bounded number of retries with a doubling backoff; a
+client never raises for network trouble, it answers None / False and says why in `last_error`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+ARENA_KEY_HEADER = "X-Arena-Key"
+RETRY_BACKOFF_S = 0.2
+
+
+@dataclass(frozen=True)
+class WindowMeasurement:
+    """What the tracker saw during one evaluation window."""
+
+    displacement_m: float
+    path_length_m: float
+    duration_s: float
+
+
+def _number(body: Mapping[str, Any], names: tuple[str, ...]) -> float | None:
+    for name in names:
+        value = body.get(name)
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            number = float(value)
+            return number if math.isfinite(number) and number >= 0.0 else None
+    return None
+
+
+def measurement_from_json(body: Any) -> WindowMeasurement | None:
+    """A measurement from the fitness endpoint's JSON, or None when it is not a valid one."""
+    if not isinstance(body, Mapping) or body.get("valid", True) is False:
+        return None
+    displacement = _number(body, ("displacement_m", "displacement"))
+    path = _number(body, ("path_length_m", "path_length", "path", "path_m"))
+    duration = _number(body, ("duration_s", "duration"))
+    if displacement is None or path is None or duration is None:
+        return None
+    return WindowMeasurement(displacement, max(path, displacement), duration)
+
+
+class TrackingClient:
+    """Talks to one arena for one marker; safe to use from a worker thread."""
+
+    def __init__(
+        self,
+        url: str,
+        marker_id: int,
+        arena_key: str = "",
+        timeout_s: float = 2.0,
+        retries: int = 3,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        self.base = url.rstrip("/")
+        self.marker_id = marker_id
+        self.arena_key = arena_key
+        self.timeout_s = timeout_s
+        self.retries = retries
+        self._sleep = sleep
+        self.last_error: str | None = None
+
+    def _url(self, action: str) -> str:
+        return f"{self.base}/api/tracking/{self.marker_id}/{action}"
+
+    def _request(self, method: str, action: str) -> tuple[int, Any] | None:
+        """(status, JSON body or None) of the first answer, retrying network errors and 5xx."""
+        headers = {"Accept": "application/json"}
+        if self.arena_key:
+            headers[ARENA_KEY_HEADER] = self.arena_key
+        data = b"{}" if method == "POST" else None
+        if data is not None:
+            headers["Content-Type"] = "application/json"
+        wait = RETRY_BACKOFF_S
+        for attempt in range(self.retries + 1):
+            request = urllib.request.Request(
+                self._url(action), data=data, headers=headers, method=method
+            )
+            try:
+                with urllib.request.urlopen(request, timeout=self.timeout_s) as response:
+                    status, raw = response.status, response.read()
+            except urllib.error.HTTPError as error:
+                status, raw = error.code, error.read()
+            except (urllib.error.URLError, OSError, ValueError) as error:
+                self.last_error = f"{method} {self._url(action)}: {error}"
+                status, raw = 0, b""
+            if 0 < status < 500:
+                try:
+                    body = json.loads(raw) if raw else None
+                except ValueError:
+                    body = None
+                if status >= 400:
+                    self.last_error = f"{method} {self._url(action)}: HTTP {status} {body!r}"
+                return status, body
+            if status >= 500:
+                self.last_error = f"{method} {self._url(action)}: HTTP {status}"
+            if attempt < self.retries:
+                self._sleep(wait)
+                wait *= 2.0
+        return None
+
+    def start_window(self) -> bool:
+        """Restart this robot's evaluation window on the server; False if it did not answer."""
+        answer = self._request("POST", "start")
+        return answer is not None and 200 <= answer[0] < 300
+
+    def fetch_measurement(self) -> WindowMeasurement | None:
+        """The window's displacement, path length and duration, or None when there is none."""
+        answer = self._request("GET", "fitness")
+        if answer is None or not 200 <= answer[0] < 300:
+            return None
+        measurement = measurement_from_json(answer[1])
+        if measurement is None:
+            self.last_error = f"GET {self._url('fitness')}: not a valid fitness: {answer[1]!r}"
+        return measurement
