@@ -87,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _selftest(config, args, sys.stdout)
         if args.command == "calibrate":
             return _calibrate(config, args, sys.stdin, sys.stdout)
-        logger = setup_logging(None)
+        logger = setup_logging(config.paths.log.with_name("watchdog.log"))
         return Watchdog(config, logger, args.pigpiod, args.exit_with).run()
     except (ConfigError, HalError) as error:
         print(f"error: {error}", file=sys.stderr)
