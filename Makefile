@@ -4,7 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 STAMP := $(VENV)/.installed
-EXTRAS := robot,yaml,measures,dev
+EXTRAS := robot,yaml,measures,arena,dev
+# The dashboard test drives Debian's chromium (installed once, only if missing).
+CHROMIUM := /usr/bin/chromium
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: demo test lint typecheck pytest bench venv clean
 
@@ -21,9 +24,13 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 typecheck: $(STAMP)
-	$(VENV)/bin/mypy genome firmware tests bench
+	$(VENV)/bin/mypy genome firmware arena tests bench
 
-pytest: $(STAMP)
+$(CHROMIUM):
+	$(SUDO) apt-get update
+	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y chromium
+
+pytest: $(STAMP) $(CHROMIUM)
 	$(VENV)/bin/pytest -n 2
 
 test: lint typecheck pytest

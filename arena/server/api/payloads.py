@@ -1,0 +1,81 @@
+"""JSON shapes of the API's answers."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from arena.server.tracker import Position, RobotView
+from arena.server.trails import DirectedFitness, FitnessReport, Window
+
+
+def decimate(
+    points: list[tuple[float, float, float]], limit: int
+) -> list[tuple[float, float, float]]:
+    """At most about limit evenly spaced points, always keeping the newest."""
+    step = max(1, math.ceil(len(points) / limit))
+    chosen = points[::step]
+    if points and chosen[-1] is not points[-1]:
+        chosen.append(points[-1])
+    return chosen
+
+
+def position_json(position: Position) -> dict[str, Any]:
+    """x, y (m), heading (rad), time (s) and age (s) of a fix."""
+    s = position.sample
+    return {
+        "marker": position.marker,
+        "x": s.x,
+        "y": s.y,
+        "heading": s.heading,
+        "time": s.t,
+        "age": position.age,
+    }
+
+
+def fitness_json(report: FitnessReport) -> dict[str, Any]:
+    """The window's fitness values (m, s, m/s) and the online fitness."""
+    online = report.online
+    return {
+        "start": report.start,
+        "duration": report.duration,
+        "displacement": report.displacement,
+        "path": report.path,
+        "speed": report.speed,
+        "online": {
+            "fitness": online.fitness,
+            "path": online.path,
+            "displacement": online.displacement,
+            "window": online.window,
+        },
+    }
+
+
+def directed_json(directed: DirectedFitness, target_deg: float) -> dict[str, Any]:
+    """Eq. 6.5 with its parts (rad, m)."""
+    return {
+        "target_deg": target_deg,
+        "target": math.remainder(directed.target, math.tau),
+        "delta": directed.delta,
+        "projection": directed.projection,
+        "penalty": directed.penalty,
+        "fitness": directed.fitness,
+    }
+
+
+def window_json(marker: int, window: Window) -> dict[str, Any]:
+    """An evaluation window's start."""
+    started_at = None if window.x is None else {"x": window.x, "y": window.y}
+    return {"marker": marker, "start": window.t, "position": started_at}
+
+
+def robot_json(view: RobotView) -> dict[str, Any]:
+    """One robot on the dashboard: identity, life state, last fix and fitness."""
+    return {
+        "marker": view.marker,
+        "name": view.name,
+        "state": view.state,
+        "state_time": view.state_t,
+        "position": None if view.position is None else position_json(view.position),
+        "fitness": fitness_json(view.report),
+    }

@@ -1,0 +1,61 @@
+"""/api/robots: every robot with its life state, last fix and fitness; state reports."""
+
+from __future__ import annotations
+
+from flask import Blueprint, Response, jsonify, request
+
+from arena.server.api.context import require_admin, require_robot, service
+from arena.server.api.errors import ApiError
+from arena.server.api.payloads import decimate, robot_json
+from arena.server.api.validation import json_object, parse_marker, text
+from arena.server.auth import hash_key
+from arena.server.tracker import LIFE_STATES
+
+MAX_NAME = 64
+MAX_KEY = 256
+TRAIL_POINTS_PER_ROBOT = 500
+
+robots = Blueprint("robots", __name__, url_prefix="/api")
+
+
+@robots.get("/robots")
+def list_robots() -> Response:
+    """Every robot seen or configured, by marker."""
+    tracker = service().tracker
+    return jsonify(time=tracker.now(), robots=[robot_json(v) for v in tracker.robots()])
+
+
+@robots.get("/trails")
+def trails() -> Response:
+    """Every robot's trail since its window started, [[x, y], ...], at most 500 points each."""
+    tracker = service().tracker
+    result: dict[str, list[list[float]]] = {}
+    for view in tracker.robots():
+        points = decimate(tracker.trail(view.marker), TRAIL_POINTS_PER_ROBOT)
+        result[str(view.marker)] = [[p[1], p[2]] for p in points]
+    return jsonify(trails=result)
+
+
+@robots.post("/robots/<marker_text>/state")
+def report_state(marker_text: str) -> Response:
+    """A robot reports its life state: {"state": "learning" | ... | "cooldown"}."""
+    marker = parse_marker(marker_text)
+    require_robot(marker)
+    body = json_object(request)
+    state = body.get("state")
+    if state not in LIFE_STATES:
+        raise ApiError(400, f"state: must be one of {', '.join(LIFE_STATES)}")
+    t = service().tracker.set_state(marker, str(state))
+    return jsonify(marker=marker, state=state, time=t)
+
+
+@robots.put("/robots/<marker_text>")
+def register_robot(marker_text: str) -> Response:
+    """Admin: make a robot known, with a name and/or its own key: {"name": ..., "key": ...}."""
+    marker = parse_marker(marker_text)
+    require_admin()
+    body = json_object(request)
+    name = None if body.get("name") is None else text(body["name"], "name", MAX_NAME)
+    key = None if body.get("key") is None else text(body["key"], "key", MAX_KEY)
+    service().tracker.register(marker, name, None if key is None else hash_key(key))
+    return jsonify(marker=marker, name=name, key_set=key is not None)

@@ -1,0 +1,212 @@
+"""The arena server's configuration: embedded defaults, overridden by arena.toml and flags."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from arena.server.trails import TrailParams
+
+DEFAULT_PORT = 8080
+DEFAULT_LEGACY_PORT = 7890
+DEFAULT_DATA_DIR = Path("arena-data")
+LEGACY_UNITS = ("metres", "normalised")
+TIME_SOURCES = ("wall", "fixes")
+
+
+class ConfigError(Exception):
+    """A configuration value is missing, mistyped or out of range; the message names it."""
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """A robot known in advance: its marker id, name and (optional) own key."""
+
+    marker: int
+    name: str | None = None
+    key: str | None = None
+
+
+@dataclass(frozen=True)
+class ArenaGeometry:
+    """The floor in metres: x in [0, size_x], y in [0, size_y]; the mating corner's disc."""
+
+    size_x: float = 3.0
+    size_y: float = 2.2
+    mating_x: float = 2.7
+    mating_y: float = 1.9
+    mating_radius: float = 0.4
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """A camera to track with: a source (device index, URL, file or folder) and calibration."""
+
+    source: str
+    calibration: Path
+    marker_height: float | None = None
+
+
+@dataclass(frozen=True)
+class ServerConfig:
+    """Everything `python -m arena serve` needs; every field has a working default."""
+
+    host: str = "0.0.0.0"
+    port: int = DEFAULT_PORT
+    legacy_port: int | None = DEFAULT_LEGACY_PORT
+    data_dir: Path = DEFAULT_DATA_DIR
+    admin_key: str | None = None
+    arena_key: str | None = None
+    tracker_key: str | None = None
+    robots: tuple[RobotConfig, ...] = ()
+    arena: ArenaGeometry = field(default_factory=ArenaGeometry)
+    trail: TrailParams = field(default_factory=TrailParams)
+    store_fix_hz: float = 5.0
+    flush_interval_s: float = 0.25
+    legacy_units: str = "metres"
+    time_source: str = "wall"
+    camera: CameraConfig | None = None
+    threads: int = 8
+
+    def with_overrides(
+        self, port: int | None = None, data_dir: Path | None = None, host: str | None = None
+    ) -> ServerConfig:
+        """This config with command-line overrides applied."""
+        return replace(
+            self,
+            port=self.port if port is None else port,
+            data_dir=self.data_dir if data_dir is None else data_dir,
+            host=self.host if host is None else host,
+        )
+
+
+def _table(data: Mapping[str, Any], name: str, where: str) -> Mapping[str, Any]:
+    value = data.get(name, {})
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: [{name}] must be a table")
+    return value
+
+
+def _number(table: Mapping[str, Any], key: str, default: float, where: str, low: float) -> float:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{where}: {key} must be a number, got {value!r}")
+    if not math.isfinite(value) or value < low:
+        raise ConfigError(f"{where}: {key} must be finite and >= {low}, got {value!r}")
+    return float(value)
+
+
+def _port(table: Mapping[str, Any], key: str, default: int, where: str) -> int:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 65535:
+        raise ConfigError(f"{where}: {key} must be a port number 0..65535, got {value!r}")
+    return value
+
+
+def _text(table: Mapping[str, Any], key: str, where: str) -> str | None:
+    value = table.get(key)
+    if value is not None and (not isinstance(value, str) or not value):
+        raise ConfigError(f"{where}: {key} must be a non-empty string")
+    return value
+
+
+def _choice(
+    table: Mapping[str, Any], key: str, default: str, choices: tuple[str, ...], where: str
+) -> str:
+    value = table.get(key, default)
+    if value not in choices:
+        raise ConfigError(f"{where}: {key} must be one of {', '.join(choices)}, got {value!r}")
+    return str(value)
+
+
+def _robots(data: Mapping[str, Any], where: str) -> tuple[RobotConfig, ...]:
+    entries = data.get("robots", [])
+    if not isinstance(entries, list):
+        raise ConfigError(f"{where}: robots must be an array of tables ([[robots]])")
+    robots: dict[int, RobotConfig] = {}
+    for i, entry in enumerate(entries):
+        here = f"{where}: robots[{i}]"
+        if not isinstance(entry, dict):
+            raise ConfigError(f"{here} must be a table")
+        marker = entry.get("marker")
+        if isinstance(marker, bool) or not isinstance(marker, int) or not 0 <= marker < 2**31:
+            raise ConfigError(f"{here}: marker must be an integer 0..2^31-1, got {marker!r}")
+        if marker in robots:
+            raise ConfigError(f"{here}: marker {marker} is listed twice")
+        robots[marker] = RobotConfig(marker, _text(entry, "name", here), _text(entry, "key", here))
+    return tuple(robots.values())
+
+
+def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfig:
+    """A ServerConfig from parsed TOML (where names the file; paths are relative to base)."""
+    server = _table(data, "server", where)
+    auth = _table(data, "auth", where)
+    arena = _table(data, "arena", where)
+    tracking = _table(data, "tracking", where)
+    camera_table = _table(data, "camera", where)
+    defaults = ServerConfig()
+    legacy = _port(server, "legacy_tcp_port", DEFAULT_LEGACY_PORT, f"{where}: [server]")
+    data_dir = _text(server, "data_dir", f"{where}: [server]")
+    geometry = ArenaGeometry(
+        size_x=_number(arena, "size_x_m", 3.0, f"{where}: [arena]", 0.1),
+        size_y=_number(arena, "size_y_m", 2.2, f"{where}: [arena]", 0.1),
+        mating_x=_number(arena, "mating_x_m", 2.7, f"{where}: [arena]", -1e3),
+        mating_y=_number(arena, "mating_y_m", 1.9, f"{where}: [arena]", -1e3),
+        mating_radius=_number(arena, "mating_radius_m", 0.4, f"{where}: [arena]", 0.0),
+    )
+    tracking_at = f"{where}: [tracking]"
+    here = tracking_at
+    try:
+        trail = TrailParams(
+            smoothing_s=_number(tracking, "smoothing_s", 0.3, here, 0.0),
+            deadband_m=_number(tracking, "path_deadband_m", 0.01, here, 0.0),
+            online_window_s=_number(tracking, "online_window_s", 12.0, here, 0.1),
+        )
+    except ValueError as exc:
+        raise ConfigError(f"{here}: {exc}") from exc
+    camera = None
+    if camera_table:
+        here = f"{where}: [camera]"
+        source = _text(camera_table, "source", here)
+        calibration = _text(camera_table, "calibration", here)
+        if source is None or calibration is None:
+            raise ConfigError(f"{here}: source and calibration are both required")
+        height = camera_table.get("marker_height_m")
+        camera = CameraConfig(
+            source,
+            base / calibration,
+            None if height is None else _number(camera_table, "marker_height_m", 0.0, here, 0.0),
+        )
+    return ServerConfig(
+        host=_text(server, "host", f"{where}: [server]") or defaults.host,
+        port=_port(server, "port", DEFAULT_PORT, f"{where}: [server]"),
+        legacy_port=legacy or None,
+        data_dir=base / data_dir if data_dir else defaults.data_dir,
+        admin_key=_text(auth, "admin_key", f"{where}: [auth]"),
+        arena_key=_text(auth, "arena_key", f"{where}: [auth]"),
+        tracker_key=_text(auth, "tracker_key", f"{where}: [auth]"),
+        robots=_robots(data, where),
+        arena=geometry,
+        trail=trail,
+        store_fix_hz=_number(tracking, "store_fix_hz", 5.0, tracking_at, 0.01),
+        legacy_units=_choice(tracking, "legacy_units", "metres", LEGACY_UNITS, tracking_at),
+        time_source=_choice(tracking, "time_source", "wall", TIME_SOURCES, tracking_at),
+        camera=camera,
+        threads=int(_number(server, "threads", 8, f"{where}: [server]", 1)),
+    )
+
+
+def load_config(path: Path) -> ServerConfig:
+    """Read arena.toml; errors name the file and the key."""
+    try:
+        with path.open("rb") as handle:
+            data = tomllib.load(handle)
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc
+    return parse_config(data, str(path), path.parent)

@@ -1,0 +1,84 @@
+"""A whole arena server in one object: waitress HTTP, the legacy TCP server, the camera pump."""
+
+from __future__ import annotations
+
+import logging
+import threading
+from typing import Any
+
+import waitress
+
+from arena.server.app import create_app
+from arena.server.config import ServerConfig
+from arena.server.legacy_tcp import LegacyProtocol, LegacyTcpServer
+from arena.server.service import ArenaService
+from arena.server.sources import CameraUnavailableError, SourcePump, open_camera
+
+log = logging.getLogger("arena.serve")
+
+
+class ServeError(Exception):
+    """A server part could not start (port in use, camera unavailable); the message says which."""
+
+
+class ArenaServer:
+    """The arena server bound to its ports (port 0 picks a free one), not yet serving."""
+
+    def __init__(self, config: ServerConfig) -> None:
+        """Open the store, bind HTTP and legacy TCP, start the camera if one is configured."""
+        self.service = ArenaService(config)
+        self.legacy: LegacyTcpServer | None = None
+        self.camera: SourcePump | None = None
+        try:
+            self.app = create_app(config, self.service)
+            self.http: Any = waitress.create_server(
+                self.app, host=config.host, port=config.port, threads=config.threads
+            )
+            if config.legacy_port is not None:
+                protocol = LegacyProtocol(self.service.tracker, config.arena, config.legacy_units)
+                self.legacy = LegacyTcpServer((config.host, config.legacy_port), protocol)
+            if config.camera is not None:
+                self.camera = SourcePump(open_camera(config.camera), self.service.tracker)
+        except OSError as exc:
+            self.close()
+            raise ServeError(f"cannot listen on {config.host}: {exc.strerror or exc}") from exc
+        except CameraUnavailableError as exc:
+            self.close()
+            raise ServeError(str(exc)) from exc
+
+    @property
+    def port(self) -> int:
+        """The HTTP port."""
+        port = int(self.http.effective_port)
+        return port
+
+    def serve_forever(self) -> None:
+        """Start the legacy server and the camera, then serve HTTP in this thread."""
+        config = self.service.config
+        if self.legacy is not None:
+            self.legacy.start()
+            log.info("2016 TCP protocol on %s:%d", config.host, self.legacy.port)
+        if self.camera is not None:
+            self.camera.start()
+            log.info("tracking camera %s", config.camera.source if config.camera else "")
+        log.info(
+            "arena server on http://%s:%d/ (data in %s)", config.host, self.port, config.data_dir
+        )
+        self.http.run()
+
+    def serve_in_thread(self) -> threading.Thread:
+        """Serve in a daemon thread (for the twin, tests and benchmarks); close() stops it."""
+        thread = threading.Thread(target=self.serve_forever, name="arena-http", daemon=True)
+        thread.start()
+        return thread
+
+    def close(self) -> None:
+        """Stop everything and flush the store."""
+        if self.camera is not None:
+            self.camera.stop()
+        if self.legacy is not None:
+            self.legacy.stop()
+        http = getattr(self, "http", None)
+        if http is not None:
+            http.close()
+        self.service.close()

@@ -1,0 +1,45 @@
+"""The arena server's parts wired together: store, tracker, keys and the store flusher."""
+
+from __future__ import annotations
+
+import logging
+
+from arena.server.auth import Keys, hash_key, load_or_create_admin_key
+from arena.server.config import ServerConfig
+from arena.server.store import Store
+from arena.server.tracker import Flusher, Tracker, wall_clock
+
+log = logging.getLogger(__name__)
+
+
+class ArenaService:
+    """One arena: its store in config.data_dir, the live tracker, and who holds which key."""
+
+    def __init__(self, config: ServerConfig) -> None:
+        """Open the store, restore the tracker from it and start flushing."""
+        self.config = config
+        self.store = Store(config.data_dir)
+        clock = wall_clock if config.time_source == "wall" else None
+        self.tracker = Tracker(config, self.store, clock)
+        self.keys = Keys(
+            load_or_create_admin_key(config.admin_key, config.data_dir),
+            config.tracker_key,
+            config.arena_key,
+        )
+        for robot in config.robots:
+            self.tracker.register(
+                robot.marker, robot.name, None if robot.key is None else hash_key(robot.key)
+            )
+        self._flusher = Flusher(self.tracker, config.flush_interval_s)
+        self._flusher.start()
+        self._closed = False
+        if config.arena_key is None and not any(r.key for r in config.robots):
+            log.warning("no arena or robot keys configured: robot endpoints are open")
+
+    def close(self) -> None:
+        """Write everything to the store and close it (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self._flusher.stop()
+        self.store.close()

@@ -1,0 +1,329 @@
+"""The live tracker: every robot's trail, identity and life state, shared by all servers.
+
+Thread-safe. Fixes are applied in memory at once; trail totals and downsampled fixes reach
+the store in one transaction every flush interval (and on close), window starts at once.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+from arena.fix import Fix
+from arena.server.config import ServerConfig
+from arena.server.store import ClosedWindow, Store
+from arena.server.trails import (
+    DirectedFitness,
+    FitnessReport,
+    Sample,
+    Trail,
+    TrailState,
+    Window,
+)
+
+LIFE_STATES = ("learning", "evaluating", "fertile", "mating", "cooldown")
+
+log = logging.getLogger(__name__)
+
+
+class UnknownRobotError(LookupError):
+    """No robot with this marker has been configured, registered or seen."""
+
+    def __init__(self, marker: int) -> None:
+        super().__init__(f"marker {marker}: unknown robot")
+        self.marker = marker
+
+
+class NoFixError(LookupError):
+    """The robot is known but the camera has not seen it yet."""
+
+    def __init__(self, marker: int) -> None:
+        super().__init__(f"marker {marker}: no position fix yet")
+        self.marker = marker
+
+
+@dataclass(frozen=True)
+class Position:
+    """A robot's latest smoothed position and how old it is (s)."""
+
+    marker: int
+    sample: Sample
+    age: float
+
+
+@dataclass(frozen=True)
+class RobotView:
+    """What the dashboard and /api/robots show about one robot."""
+
+    marker: int
+    name: str | None
+    state: str | None
+    state_t: float | None
+    position: Position | None
+    report: FitnessReport
+
+
+@dataclass
+class _Robot:
+    trail: Trail
+    name: str | None = None
+    key_hash: str | None = None
+    state: str | None = None
+    state_t: float | None = None
+    stored_t: float = -math.inf
+    evaluation: int | None = None
+
+
+class Tracker:
+    """Trails of all robots, fed by fix sources, queried by the HTTP and TCP servers."""
+
+    def __init__(
+        self, config: ServerConfig, store: Store | None, clock: Callable[[], float] | None = None
+    ) -> None:
+        """A tracker restored from the store; clock None means "now is the newest fix time"."""
+        self.config = config
+        self._store = store
+        self._lock = threading.RLock()
+        self._robots: dict[int, _Robot] = {}
+        self._dirty: set[int] = set()
+        self._filled: dict[int, Window] = {}
+        self._pending: list[tuple[int, Sample]] = []
+        self._clock = clock
+        self._fix_time = 0.0
+        if store is not None:
+            self._restore(store)
+
+    def now(self) -> float:
+        """The tracker's clock (seconds)."""
+        return self._clock() if self._clock is not None else self._fix_time
+
+    def _restore(self, store: Store) -> None:
+        params = self.config.trail
+        for row in store.robots():
+            open_row = store.open_evaluation(row.marker)
+            window = open_row.window if open_row else Window(row.created_t, path=row.path)
+            points: tuple[tuple[float, float, float], ...] = ()
+            history: tuple[Sample, ...] = ()
+            if row.last is not None:
+                samples = store.fixes(
+                    row.marker, min(window.t, row.last.t - params.online_window_s)
+                )
+                points = tuple((s.t, s.x, s.y) for s in samples if s.t > window.t)
+                if window.x is not None and window.y is not None:
+                    points = ((window.t, window.x, window.y), *points)
+                history = tuple(
+                    s for s in samples if s.t >= row.last.t - params.online_window_s - 1.0
+                )
+                if not history or history[-1].t < row.last.t:
+                    history = (*history, row.last)
+                self._fix_time = max(self._fix_time, row.last.t)
+            state = TrailState(row.path, row.anchor, window, row.last, points, history)
+            self._robots[row.marker] = _Robot(
+                Trail.restore(params, state),
+                row.name,
+                row.key_hash,
+                row.state,
+                row.state_t,
+                row.last.t if row.last else -math.inf,
+                open_row.id if open_row else None,
+            )
+        log.info("restored %d robots from %s", len(self._robots), store.path)
+
+    def register(self, marker: int, name: str | None, key_hash: str | None) -> None:
+        """Make a robot known (configured or registered by an admin) with its name and key."""
+        with self._lock:
+            robot = self._robots.get(marker)
+            if robot is None:
+                robot = self._new_robot(marker)
+            if name is not None:
+                robot.name = name
+            if key_hash is not None:
+                robot.key_hash = key_hash
+            if self._store is not None:
+                self._store.set_identity(marker, name, key_hash, self.now())
+
+    def _new_robot(self, marker: int) -> _Robot:
+        now = self.now()
+        robot = _Robot(Trail(self.config.trail, now))
+        self._robots[marker] = robot
+        if self._store is not None:
+            robot.evaluation = self._store.open_window(marker, robot.trail.window, None).id
+        return robot
+
+    def _robot(self, marker: int) -> _Robot:
+        robot = self._robots.get(marker)
+        if robot is None:
+            raise UnknownRobotError(marker)
+        return robot
+
+    def known(self, marker: int) -> bool:
+        """Whether this marker belongs to a known robot."""
+        with self._lock:
+            return marker in self._robots
+
+    def key_hash(self, marker: int) -> str | None:
+        """The robot's own key hash, if it has one."""
+        with self._lock:
+            robot = self._robots.get(marker)
+            return robot.key_hash if robot else None
+
+    def ingest(self, fixes: Iterable[Fix]) -> tuple[int, int]:
+        """Apply fixes (any markers, any order); returns (accepted, ignored as out of order)."""
+        accepted = ignored = 0
+        period = 1.0 / self.config.store_fix_hz
+        with self._lock:
+            for fix in sorted(fixes, key=lambda f: f.t):
+                robot = self._robots.get(fix.marker)
+                if robot is None:
+                    robot = self._new_robot(fix.marker)
+                pending_start = robot.trail.window.x is None
+                sample = robot.trail.add(fix)
+                if sample is None:
+                    ignored += 1
+                    continue
+                accepted += 1
+                self._fix_time = max(self._fix_time, fix.t)
+                self._dirty.add(fix.marker)
+                if pending_start and robot.evaluation is not None:
+                    self._filled[robot.evaluation] = robot.trail.window
+                if sample.t - robot.stored_t >= period:
+                    robot.stored_t = sample.t
+                    self._pending.append((fix.marker, sample))
+        return accepted, ignored
+
+    def start(self, marker: int) -> Window:
+        """Restart the robot's evaluation window now; the closing window's fitness is stored."""
+        with self._lock:
+            robot = self._robot(marker)
+            now = self.now()
+            closing = robot.trail.report(now)
+            window = robot.trail.start(now)
+            if self._store is not None:
+                robot.evaluation = self._store.open_window(
+                    marker,
+                    window,
+                    ClosedWindow(
+                        now,
+                        closing.displacement,
+                        closing.path,
+                        closing.duration,
+                        closing.speed,
+                        closing.online.fitness,
+                    ),
+                ).id
+            return window
+
+    def position(self, marker: int) -> Position:
+        """The robot's latest smoothed position."""
+        with self._lock:
+            last = self._robot(marker).trail.last
+            if last is None:
+                raise NoFixError(marker)
+            return Position(marker, last, max(0.0, self.now() - last.t))
+
+    def fitness(
+        self, marker: int, target: float | None = None
+    ) -> tuple[FitnessReport, DirectedFitness | None]:
+        """The window's fitness now, and eq. 6.5 towards target (rad) if one is given."""
+        with self._lock:
+            trail = self._robot(marker).trail
+            report = trail.report(self.now())
+            return report, None if target is None else trail.directed(target)
+
+    def window(self, marker: int) -> Window:
+        """The robot's current evaluation window."""
+        with self._lock:
+            return self._robot(marker).trail.window
+
+    def trail(self, marker: int) -> list[tuple[float, float, float]]:
+        """The robot's trail points (t, x, y) since its window started."""
+        with self._lock:
+            return self._robot(marker).trail.points()
+
+    def set_state(self, marker: int, state: str) -> float:
+        """Record the robot's reported life state; returns the time it was recorded."""
+        if state not in LIFE_STATES:
+            raise ValueError(f"state must be one of {', '.join(LIFE_STATES)}")
+        with self._lock:
+            robot = self._robot(marker)
+            now = self.now()
+            robot.state, robot.state_t = state, now
+            if self._store is not None:
+                self._store.set_state(marker, state, now)
+            return now
+
+    def robots(self) -> list[RobotView]:
+        """Every known robot, by marker."""
+        with self._lock:
+            now = self.now()
+            views = []
+            for marker in sorted(self._robots):
+                robot = self._robots[marker]
+                last = robot.trail.last
+                position = None if last is None else Position(marker, last, max(0.0, now - last.t))
+                views.append(
+                    RobotView(
+                        marker,
+                        robot.name,
+                        robot.state,
+                        robot.state_t,
+                        position,
+                        robot.trail.report(now),
+                    )
+                )
+            return views
+
+    def flush(self) -> None:
+        """Write trail totals, filled window starts and downsampled fixes to the store."""
+        if self._store is None:
+            return
+        with self._lock:
+            rows = []
+            for marker in sorted(self._dirty):
+                state = self._robots[marker].trail.state()
+                rows.append((marker, state.path, state.anchor, state.last))
+            filled, self._filled = self._filled, {}
+            fixes, self._pending = self._pending, []
+            self._dirty.clear()
+        if rows or fixes:
+            self._store.write_trails(rows, fixes)
+        for evaluation, window in sorted(filled.items()):
+            self._store.fill_window_start(evaluation, window)
+
+
+class Flusher:
+    """A daemon thread that flushes the tracker to its store at a fixed interval."""
+
+    def __init__(self, tracker: Tracker, interval_s: float) -> None:
+        """A flusher (not started) for tracker."""
+        self._tracker = tracker
+        self._interval = interval_s
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="arena-store-flush", daemon=True)
+
+    def start(self) -> None:
+        """Start flushing."""
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.wait(self._interval):
+            try:
+                self._tracker.flush()
+            except Exception:
+                log.exception("writing the trails to the store failed; will retry")
+
+    def stop(self) -> None:
+        """Stop the thread and do a last flush."""
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        self._tracker.flush()
+
+
+def wall_clock() -> float:
+    """Seconds since the epoch: the clock of live camera fixes."""
+    return time.time()

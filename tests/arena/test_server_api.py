@@ -1,0 +1,245 @@
+"""The HTTP API through Flask's test client: answers, keys, validation, restarts."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from flask import Flask
+from flask.testing import FlaskClient
+
+from arena.server.app import create_app, service_of
+from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fix, keyed_config
+
+
+@pytest.fixture
+def app(tmp_path: Path) -> Iterator[Flask]:
+    app = create_app(keyed_config(tmp_path))
+    yield app
+    service_of(app).close()
+
+
+@pytest.fixture
+def client(app: Flask) -> FlaskClient:
+    return app.test_client()
+
+
+def push(client: FlaskClient, *fixes: dict[str, Any]) -> Any:
+    response = client.post("/api/tracking/fixes", json={"fixes": list(fixes)}, headers=TRACKER)
+    assert response.status_code == 200, response.get_json()
+    return response.get_json()
+
+
+def walk(client: FlaskClient, marker: int, t0: float, x0: float, n: int, dx: float) -> None:
+    push(client, *[fix(marker, x0 + dx * i, 1.0, t0 + i * 0.1) for i in range(n)])
+
+
+def test_position_fitness_and_robots(client: FlaskClient) -> None:
+    assert push(client, fix(3, 1.0, 1.0, 100.0, 0.5)) == {"accepted": 1, "ignored": 0}
+    position = client.get("/api/tracking/3/position").get_json()
+    assert position["x"] == 1.0 and position["y"] == 1.0 and position["heading"] == 0.5
+    assert position["time"] == 100.0 and position["age"] == 0.0
+    assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+    walk(client, 3, 100.1, 1.0, 31, 0.01)  # 0.3 m along +x in 3 s, then it stands still
+    push(client, *[fix(3, 1.3, 1.0, 103.2 + 0.1 * i) for i in range(5)])
+    body = client.get("/api/tracking/3/fitness?target_deg=0").get_json()
+    assert body["duration"] == pytest.approx(3.6)
+    assert body["displacement"] == pytest.approx(0.3, abs=1e-9)
+    assert body["path"] == pytest.approx(0.3, abs=0.01)
+    assert body["speed"] == pytest.approx(0.3 / 3.6, abs=1e-6)
+    assert body["online"]["fitness"] == pytest.approx(6 * 0.3, abs=0.02)
+    assert body["directed"]["fitness"] == pytest.approx(0.3, abs=0.01)
+    assert body["directed"]["delta"] == pytest.approx(0.0, abs=1e-6)
+    robots = client.get("/api/robots").get_json()["robots"]
+    assert [r["marker"] for r in robots] == [3, 5]
+    assert robots[0]["name"] == "spider9" and robots[0]["position"]["x"] > 1.25
+    assert robots[1]["position"] is None
+    trail = client.get("/api/tracking/3/trail").get_json()["points"]
+    assert trail[0][1] == pytest.approx(1.0) and trail[-1][1] > 1.25
+
+
+def test_directed_target_relative_to_the_heading_at_start(client: FlaskClient) -> None:
+    push(client, fix(5, 1.0, 1.0, 10.0, math.pi / 2))
+    client.post("/api/tracking/5/start")
+    push(client, *[fix(5, 1.0, 1.0 + 0.01 * i, 10.0 + 0.1 * i, math.pi / 2) for i in range(1, 31)])
+    ahead = client.get("/api/tracking/5/fitness?target_deg=0&target_ref=heading").get_json()
+    assert ahead["directed"]["target"] == pytest.approx(math.pi / 2)
+    assert ahead["directed"]["fitness"] > 0.25
+    floor = client.get("/api/tracking/5/fitness?target_deg=-90").get_json()
+    assert floor["directed"]["fitness"] < 0.0
+
+
+def test_life_state_is_reported_and_listed(client: FlaskClient) -> None:
+    response = client.post("/api/robots/3/state", json={"state": "fertile"}, headers=ROBOT3)
+    assert response.status_code == 200
+    robots = client.get("/api/robots").get_json()["robots"]
+    assert robots[0]["state"] == "fertile"
+
+
+def test_keys(app: Flask, client: FlaskClient) -> None:
+    fixes = {"fixes": [fix(3, 1.0, 1.0, 1.0)]}
+    assert client.post("/api/tracking/fixes", json=fixes).status_code == 401
+    assert client.post("/api/tracking/fixes", json=fixes, headers=ROBOT3).status_code == 403
+    assert client.post("/api/tracking/fixes", json=fixes, headers=ADMIN).status_code == 200
+    assert client.post("/api/tracking/3/start").status_code == 401
+    assert client.post("/api/tracking/3/start", headers=TRACKER).status_code == 403
+    assert client.post("/api/tracking/3/start", headers=ADMIN).status_code == 200
+    assert client.post("/api/tracking/5/start").status_code == 200  # no own key, no arena key
+    assert client.put("/api/robots/9", json={"name": "x"}, headers=ROBOT3).status_code == 403
+    response = client.put("/api/robots/9", json={"name": "babyA", "key": "k9"}, headers=ADMIN)
+    assert response.status_code == 200
+    assert client.post("/api/tracking/9/start").status_code == 401
+    assert client.post("/api/tracking/9/start", headers={"X-Arena-Key": "k9"}).status_code == 200
+    assert "error" in client.post("/api/tracking/9/start").get_json()
+
+
+def test_an_arena_key_closes_robots_without_their_own_key(tmp_path: Path) -> None:
+    app = create_app(keyed_config(tmp_path, arena_key="arena-secret"))
+    client = app.test_client()
+    try:
+        assert client.post("/api/tracking/5/start").status_code == 401
+        arena = {"X-Arena-Key": "arena-secret"}
+        assert client.post("/api/tracking/5/start", headers=arena).status_code == 200
+        assert client.post("/api/tracking/3/start", headers=arena).status_code == 200
+    finally:
+        service_of(app).close()
+
+
+def test_unknown_markers_are_404(client: FlaskClient) -> None:
+    for url in ("/api/tracking/42/position", "/api/tracking/42/fitness", "/api/tracking/42/trail"):
+        response = client.get(url)
+        assert response.status_code == 404
+        assert "42" in response.get_json()["error"]
+    assert client.post("/api/tracking/42/start", headers=ADMIN).status_code == 404
+    assert client.post("/api/robots/42/state", json={"state": "learning"}).status_code == 404
+    assert client.get("/api/tracking/5/position").status_code == 409  # known, never seen
+
+
+BAD_BODIES = [
+    (b"not json", "body"),
+    (b"[1, 2]", "body"),
+    (b"[" * 100_000, "body"),
+    (b'{"fixes": 5}', "fixes"),
+    (b'{"fixes": [5]}', "fixes[0]"),
+    (b'{"fixes": [{"marker": 3, "x": 1, "y": 1, "heading": 0}]}', "fixes[0].t"),
+    (b'{"fixes": [{"marker": "3", "x": 1, "y": 1, "heading": 0, "t": 1}]}', "fixes[0].marker"),
+    (b'{"fixes": [{"marker": true, "x": 1, "y": 1, "heading": 0, "t": 1}]}', "fixes[0].marker"),
+    (b'{"fixes": [{"marker": -1, "x": 1, "y": 1, "heading": 0, "t": 1}]}', "fixes[0].marker"),
+    (
+        b'{"fixes": [{"marker": 100000000000000000000000000000, "x": 1, "y": 1, "heading": 0,'
+        b' "t": 1}]}',
+        "fixes[0].marker",
+    ),
+    (b'{"fixes": [{"marker": 3, "x": NaN, "y": 1, "heading": 0, "t": 1}]}', "fixes[0].x"),
+    (b'{"fixes": [{"marker": 3, "x": 1, "y": 1e999, "heading": 0, "t": 1}]}', "fixes[0].y"),
+    (b'{"fixes": [{"marker": 3, "x": 1, "y": 1, "heading": -Infinity, "t": 1}]}', "heading"),
+    (b'{"fixes": [{"marker": 3, "x": 1e300, "y": 1, "heading": 0, "t": 1}]}', "fixes[0].x"),
+    (b'{"fixes": [{"marker": 3, "x": 1, "y": 1, "heading": 0, "t": 1e400}]}', "fixes[0].t"),
+    (b'{"fixes": [{"marker": 3, "x": 1, "y": 1, "heading": 0, "t": -5}]}', "fixes[0].t"),
+    (b'{"fixes": [{"marker": 3, "x": "1", "y": 1, "heading": 0, "t": 1}]}', "fixes[0].x"),
+    (
+        b'{"fixes": [{"marker": 3, "x": 1, "y": 1, "heading": 0, "t": 1}, {"marker": 3}]}',
+        "fixes[1].x",
+    ),
+]
+
+
+@pytest.mark.parametrize(("body", "field"), BAD_BODIES)
+def test_malformed_fix_batches_get_400_naming_the_field(
+    client: FlaskClient, body: bytes, field: str
+) -> None:
+    response = client.post(
+        "/api/tracking/fixes", data=body, headers={**TRACKER, "Content-Type": "application/json"}
+    )
+    assert response.status_code == 400
+    assert field in response.get_json()["error"]
+    assert client.get("/api/robots").get_json()["robots"][0]["position"] is None
+
+
+@pytest.mark.parametrize(
+    ("method", "url", "body", "status"),
+    [
+        ("GET", "/api/tracking/abc/position", None, 400),
+        ("GET", "/api/tracking/-1/position", None, 400),
+        ("GET", "/api/tracking/99999999999/position", None, 400),
+        ("GET", "/api/tracking/\uff13/position", None, 400),
+        ("GET", "/api/tracking/3/fitness?target_deg=abc", None, 400),
+        ("GET", "/api/tracking/3/fitness?target_deg=nan", None, 400),
+        ("GET", "/api/tracking/3/fitness?target_deg=inf", None, 400),
+        ("GET", "/api/tracking/3/fitness?target_deg=1e400", None, 400),
+        ("GET", "/api/tracking/3/fitness?target_deg=10&target_ref=moon", None, 400),
+        ("POST", "/api/robots/5/state", b'{"state": "dancing"}', 400),
+        ("POST", "/api/robots/5/state", b'{"state": 3}', 400),
+        ("POST", "/api/robots/5/state", b"", 400),
+        ("POST", "/api/robots/5/state", b"\xff\xfe", 400),
+        ("PUT", "/api/robots/7", b'{"name": 12}', 400),
+        ("PUT", "/api/robots/7", b'{"name": "' + b"x" * 100 + b'"}', 400),
+        ("GET", "/api/tracking/fixes", None, 405),
+        ("DELETE", "/api/robots", None, 405),
+        ("GET", "/api/nothing-here", None, 404),
+        ("POST", "/api/tracking/fixes", b"{" + b" " * (3 * 1024 * 1024) + b"}", 413),
+    ],
+)
+def test_bad_requests_get_4xx_json(
+    client: FlaskClient, method: str, url: str, body: bytes | None, status: int
+) -> None:
+    response = client.open(url, method=method, data=body, headers=ADMIN)
+    assert response.status_code == status
+    assert isinstance(response.get_json()["error"], str)
+
+
+def test_real_bugs_are_a_logged_500_in_json(app: Flask, caplog: pytest.LogCaptureFixture) -> None:
+    @app.get("/boom")
+    def boom() -> str:
+        raise RuntimeError("a bug")
+
+    response = app.test_client().get("/boom")
+    assert response.status_code == 500
+    assert response.get_json() == {"error": "internal server error (logged)"}
+    assert "internal error" in caplog.text
+
+
+def test_a_restarted_app_keeps_trails_windows_and_states(tmp_path: Path) -> None:
+    config = keyed_config(tmp_path)
+    app = create_app(config)
+    client = app.test_client()
+    walk(client, 3, 0.0, 0.5, 20, 0.02)
+    client.post("/api/tracking/3/start", headers=ROBOT3)
+    walk(client, 3, 2.0, 0.9, 30, 0.02)
+    client.post("/api/robots/3/state", json={"state": "evaluating"}, headers=ROBOT3)
+    before = client.get("/api/tracking/3/fitness?target_deg=0").get_json()
+    trail_before = client.get("/api/tracking/3/trail").get_json()["points"]
+    service_of(app).close()
+
+    again = create_app(config)
+    client = again.test_client()
+    try:
+        after = client.get("/api/tracking/3/fitness?target_deg=0").get_json()
+        assert {k: after[k] for k in ("start", "path", "displacement", "duration")} == {
+            k: before[k] for k in ("start", "path", "displacement", "duration")
+        }
+        assert after["directed"]["fitness"] == pytest.approx(before["directed"]["fitness"])
+        assert after["online"]["fitness"] == pytest.approx(before["online"]["fitness"], rel=0.05)
+        robot = client.get("/api/robots").get_json()["robots"][0]
+        assert robot["state"] == "evaluating" and robot["name"] == "spider9"
+        trail_after = client.get("/api/tracking/3/trail").get_json()["points"]
+        assert trail_after[0][1:] == pytest.approx(trail_before[0][1:])
+        assert trail_after[-1][1] == pytest.approx(trail_before[-1][1], abs=0.05)
+        walk(client, 3, 5.0, 1.5, 10, 0.02)  # the trail goes on from where it was
+        later = client.get("/api/tracking/3/fitness").get_json()
+        assert later["path"] == pytest.approx(before["path"] + 0.2, abs=0.03)
+        evaluations = service_of(again).store.evaluations(3)
+        assert len(evaluations) == 2 and evaluations[0].end_t == pytest.approx(1.9)
+        assert evaluations[0].window.x == pytest.approx(0.5)
+        assert evaluations[0].path == pytest.approx(0.38, abs=0.04)  # 0.2 m/s: smoothing lag
+    finally:
+        service_of(again).close()
+
+
+def test_the_store_schema_is_versioned(app: Flask) -> None:
+    assert service_of(app).store.version == 1
+    assert json.loads(json.dumps({"ok": True}))
