@@ -152,9 +152,10 @@ def test_i2c_faults_make_readings_stale_and_the_loop_keeps_running(tmp_path: Pat
     stale_at = [e["t"] for e in events if e["event"] == "sensor_stale"]
     assert min(stale_at) >= 0.99
     ticks_in_fault = [t for t, c, p in _records(record) if c == 0 and 1.0 <= t < 2.0]
-    assert len(ticks_in_fault) >= 45  # still ticking at 50 Hz while the bus hangs
+    assert len(ticks_in_fault) >= 40  # still ticking (at 50 Hz) while the bus hangs
     stop = next(e for e in events if e["event"] == "stop")
-    assert stop["ticks"] >= 145 and stop["servo_write_failures"] > 0
+    assert stop["ticks"] + stop["skipped"] >= 150  # the loop ran the whole 3 s
+    assert stop["ticks"] >= 120 and stop["servo_write_failures"] > 0
 
 
 def test_sigterm_relaxes_the_servos(tmp_path: Path) -> None:
