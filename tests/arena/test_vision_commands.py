@@ -1,0 +1,192 @@
+"""`python -m arena calibrate floor|board|camera` and `track`, run as the acceptance checks do."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from arena.vision.board import BoardSpec
+from arena.vision.calibration import load_calibration
+from arena.vision.synthetic import FrameRenderer, SyntheticCamera, random_robot_poses
+
+ROOT = Path(__file__).resolve().parents[2]
+REFERENCES = ["40:0.15,0.15", "41:2.85,0.15", "42:2.85,2.05", "43:0.15,2.05"]
+
+
+def arena(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "arena", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="module")
+def scene(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> tuple[Path, Path, list[list[tuple[int, float, float, float]]]]:
+    """A reference frame and a folder of robot frames from a distortion-free camera."""
+    tmp = tmp_path_factory.mktemp("scene")
+    renderer = FrameRenderer(camera=SyntheticCamera(k1=0.0, k2=0.0), seed=21)
+    rng = np.random.default_rng(22)
+    cv2.imwrite(str(tmp / "reference.png"), renderer.render([], rng).image)
+    folder = tmp / "frames"
+    folder.mkdir()
+    truth = []
+    for i in range(3):
+        poses = random_robot_poses(rng, 6, height=0.06, keep_out=renderer.references)
+        cv2.imwrite(str(folder / f"frame{i:03d}.png"), renderer.render(poses, rng).image)
+        truth.append([(p.marker, p.x, p.y, p.heading) for p in poses])
+    return tmp / "reference.png", folder, truth
+
+
+def test_calibrate_floor_then_track_json(
+    scene: tuple[Path, Path, list[list[tuple[int, float, float, float]]]], tmp_path: Path
+) -> None:
+    reference, folder, truth = scene
+    cal = tmp_path / "cal.json"
+    done = arena(
+        "calibrate",
+        "floor",
+        str(reference),
+        "--reference",
+        *REFERENCES,
+        "--marker-size",
+        "0.10",
+        "--out",
+        str(cal),
+    )
+    assert done.returncode == 0, done.stderr
+    assert "reprojection RMS" in done.stdout
+    data = json.loads(cal.read_text())
+    assert data["format"] == "arena-calibration" and data["version"] == 1
+    assert data["floor"]["camera_height_m"] == 2.5
+    assert load_calibration(cal).require_floor().rms_m < 0.003
+
+    tracked = arena(
+        "track", str(folder), "--calibration", str(cal), "--marker-height", "0.06", "--json"
+    )
+    assert tracked.returncode == 0, tracked.stderr
+    rows = [json.loads(line) for line in tracked.stdout.splitlines()]
+    assert {r["frame"] for r in rows} == {0, 1, 2}
+    assert all({"frame", "marker", "x", "y", "heading"} <= r.keys() for r in rows)
+    assert not any(r["marker"] >= 40 for r in rows)  # reference markers are not robots
+    for frame, poses in enumerate(truth):
+        got = {r["marker"]: r for r in rows if r["frame"] == frame}
+        assert sorted(got) == sorted(p[0] for p in poses)
+        for marker, x, y, heading in poses:
+            assert math.hypot(got[marker]["x"] - x, got[marker]["y"] - y) < 0.005
+            assert abs(math.remainder(got[marker]["heading"] - heading, 2 * math.pi)) < 0.02
+
+
+def test_track_with_filter_adds_age(
+    scene: tuple[Path, Path, list[list[tuple[int, float, float, float]]]], tmp_path: Path
+) -> None:
+    reference, folder, _ = scene
+    cal = tmp_path / "cal.json"
+    arena(
+        "calibrate",
+        "floor",
+        str(reference),
+        "--reference",
+        *REFERENCES,
+        "--marker-size",
+        "0.10",
+        "--out",
+        str(cal),
+    )
+    single = sorted(folder.iterdir())[0]
+    tracked = arena("track", str(single), "--calibration", str(cal), "--json", "--filter")
+    assert tracked.returncode == 0, tracked.stderr
+    rows = [json.loads(line) for line in tracked.stdout.splitlines()]
+    assert rows and all(r["age"] == 0.0 for r in rows)
+
+
+def test_bad_inputs_give_messages_not_tracebacks(
+    scene: tuple[Path, Path, list[list[tuple[int, float, float, float]]]], tmp_path: Path
+) -> None:
+    reference, _, _ = scene
+    missing = arena(
+        "calibrate",
+        "floor",
+        str(reference),
+        "--reference",
+        "7:1,1",
+        "--marker-size",
+        "0.1",
+        "--out",
+        str(tmp_path / "c.json"),
+    )
+    assert missing.returncode == 2
+    assert "reference markers [7] not found" in missing.stderr
+    malformed = arena(
+        "calibrate",
+        "floor",
+        str(reference),
+        "--reference",
+        "40:0.15",
+        "--marker-size",
+        "0.1",
+        "--out",
+        str(tmp_path / "c.json"),
+    )
+    assert malformed.returncode == 2 and "ID:X,Y" in malformed.stderr
+    broken = tmp_path / "broken.json"
+    broken.write_text("{not json")
+    bad_cal = arena("track", str(reference), "--calibration", str(broken), "--json")
+    assert bad_cal.returncode == 2 and "broken.json:1" in bad_cal.stderr
+    no_source = arena("track", str(tmp_path / "nothing.mp4"), "--calibration", str(broken))
+    assert no_source.returncode == 2
+    assert "Traceback" not in missing.stderr + malformed.stderr + bad_cal.stderr
+
+
+def test_board_command_writes_png_and_a_true_size_pdf(tmp_path: Path) -> None:
+    done = arena("calibrate", "board", "--out", str(tmp_path / "board"), "--dpi", "100")
+    assert done.returncode == 0, done.stderr
+    png = cv2.imread(str(tmp_path / "board.png"), cv2.IMREAD_GRAYSCALE)
+    assert png is not None and png.shape[1] / png.shape[0] == pytest.approx(7 / 5, rel=0.01)
+    pdf = (tmp_path / "board.pdf").read_bytes()
+    assert pdf.startswith(b"%PDF-1.4") and pdf.rstrip().endswith(b"%%EOF")
+    # The cross-reference offsets point at the objects.
+    xref = int(pdf.rsplit(b"startxref", 1)[1].split()[0])
+    entries = pdf[xref:].split(b"\n")[3:9]
+    for number, entry in enumerate(entries, start=1):
+        offset = int(entry.split()[0])
+        assert pdf[offset:].startswith(f"{number} 0 obj".encode())
+    # The image is the board, placed at 245 x 175 mm (points).
+    rest = pdf.split(b"/Subtype /Image", 1)[1]
+    length = int(rest.split(b"/Length ", 1)[1].split(b" ")[0])
+    stream = rest.split(b"stream\n", 1)[1][:length]
+    pixels = np.frombuffer(zlib.decompress(stream), np.uint8).reshape(png.shape)
+    assert np.array_equal(pixels, png)
+    width_pt = 0.245 / 0.0254 * 72
+    assert f"{width_pt:.4f} 0 0".encode() in pdf
+    assert BoardSpec().describe().encode() in pdf
+
+
+def test_calibrate_camera_command(tmp_path: Path) -> None:
+    from arena.vision.synthetic import render_board_views
+
+    camera = SyntheticCamera(width=960, height=540, focal_px=700.0, k1=-0.1, k2=0.0)
+    renderer = FrameRenderer(camera=camera, references=())
+    for i, view in enumerate(
+        render_board_views(renderer, BoardSpec(), np.random.default_rng(3), 6)
+    ):
+        cv2.imwrite(str(tmp_path / f"view{i}.png"), view)
+    out = tmp_path / "camera.json"
+    done = arena("calibrate", "camera", str(tmp_path), "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    lens = load_calibration(out).lens
+    assert lens is not None
+    assert lens.camera_matrix()[0, 0] == pytest.approx(700.0, rel=0.02)
