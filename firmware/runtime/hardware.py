@@ -15,7 +15,7 @@ from typing import IO
 
 from firmware.brains.base import SensorReadings
 from firmware.config import HardwareConfig, RobotConfig
-from firmware.hal.buses import PigpioLike, SMBusLike, open_pigpio, open_smbus
+from firmware.hal.buses import HalError, PigpioLike, SMBusLike, open_pigpio, open_smbus
 from firmware.hal.light import BH1750, LightReading, LightSensor, PCF8591Photocell
 from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
 from firmware.hal.mock_pigpio import MockPi
@@ -177,6 +177,26 @@ def open_hardware(
     smbus: SMBusLike | None = None
     if needs_i2c:
         smbus = buses.smbus if buses is not None else open_smbus(hw.i2c_bus)
+    hardware = build_hardware(config, pi, smbus, record, clock, sleep)
+    hardware.mock = buses
+    return hardware
+
+
+def build_hardware(
+    config: RobotConfig,
+    pi: PigpioLike | None,
+    smbus: SMBusLike | None,
+    record: IO[str] | None = None,
+    clock: Callable[[], float] = time.monotonic,
+    sleep: Callable[[float], None] = time.sleep,
+) -> RobotHardware:
+    """Set every device up on buses supplied by the caller (real, mock or the simulated twin)."""
+    hw = config.hardware
+    if hw.uses_pigpio and pi is None:
+        raise HalError(f"{config.name}: the config needs pigpio but no pigpio bus was given")
+    needs_i2c = hw.servo_backend == "pca9685" or hw.imu != "none" or hw.light != "none"
+    if needs_i2c and smbus is None:
+        raise HalError(f"{config.name}: the config needs I2C but no SMBus was given")
     backend: ServoBackend
     if hw.servo_backend == "pigpio":
         assert pi is not None
@@ -220,7 +240,7 @@ def open_hardware(
     if hw.led.enabled and pi is not None:
         led = StatusLed(pi, hw.led.pins)
         led.setup()
-    return RobotHardware(servos, imu, light, led, pi, smbus, buses)
+    return RobotHardware(servos, imu, light, led, pi, smbus)
 
 
 def relax_directly(config: RobotConfig, pigpiod: tuple[str, int] | None = None) -> str:
