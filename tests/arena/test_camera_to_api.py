@@ -4,6 +4,7 @@ HTTP API, in a real `python -m arena serve` process fed by a folder of synthetic
 from __future__ import annotations
 
 import math
+import signal
 import time
 from pathlib import Path
 
@@ -59,4 +60,4 @@ def test_a_robot_seen_by_the_camera_is_served_at_its_floor_position(tmp_path: Pa
         fitness = served.call("GET", "/api/tracking/7/fitness")
         assert abs(fitness["displacement"] - 0.475) < 0.03
     finally:
-        served.stop(15)  # SIGTERM
+        served.stop(signal.SIGTERM)
