@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 STAMP := $(VENV)/.installed
-EXTRAS := robot,yaml,measures,arena,dev
+EXTRAS := robot,yaml,measures,arena,production,dev
 # The dashboard test drives Debian's chromium (installed once, only if missing).
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -24,13 +24,19 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 typecheck: $(STAMP)
-	$(VENV)/bin/mypy genome firmware arena tests bench
+	$(VENV)/bin/mypy genome firmware arena hardware production tests bench
 
 $(CHROMIUM):
 	$(SUDO) apt-get update
 	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y chromium
 
-pytest: $(STAMP) $(CHROMIUM)
+# The production test slices an STL with Debian's slic3r (installed once, only if missing).
+SLIC3R := /usr/bin/slic3r
+$(SLIC3R):
+	$(SUDO) apt-get update
+	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends slic3r
+
+pytest: $(STAMP) $(CHROMIUM) $(SLIC3R)
 	$(VENV)/bin/pytest -n 2
 
 test: lint typecheck pytest
@@ -41,6 +47,7 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/genome_bench.py
 	$(PY) bench/brains_bench.py
+	$(PY) bench/production_bench.py
 
 clean:
 	rm -rf $(VENV) demo-out .mypy_cache .pytest_cache .ruff_cache

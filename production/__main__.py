@@ -1,0 +1,7 @@
+"""Entry point of `python -m production`."""
+
+import sys
+
+from production.cli import main
+
+sys.exit(main())

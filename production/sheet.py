@@ -1,0 +1,129 @@
+"""The assembly sheet's content, once, for both the HTML and the PDF."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from genome.parts import MG90S
+from hardware.cad.dims import CLEARANCE, MARKER_PAPER, MARKER_SIDE
+from production.bom import (
+    EFFECTIVE_RATE_MM3_S,
+    INFILL,
+    MARKER_DICTIONARY,
+    BomLine,
+    PrintTotals,
+    marker_file,
+)
+from production.plan import Plan
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table: header and rows of text."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+
+
+@dataclass(frozen=True)
+class Section:
+    """A titled part of the sheet: paragraphs, then an optional numbered list and table."""
+
+    title: str
+    paragraphs: tuple[str, ...] = ()
+    numbered: tuple[str, ...] = ()
+    table: Table | None = None
+
+
+def _minutes(seconds: float) -> str:
+    hours, minutes = divmod(round(seconds / 60), 60)
+    return f"{hours} h {minutes:02d} min"
+
+
+def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Section]:
+    """Every section after the drawing, in reading order."""
+    neutral_us = MG90S.neutral_pulse_us
+    out = [
+        Section(
+            "Bill of materials",
+            ("Printed parts are grouped by colour; each STL is printed 'quantity' times.",),
+            table=Table(
+                ("category", "item", "qty", "colour", "file", "used by"),
+                tuple(
+                    (b.category, b.item, str(b.quantity), b.colour, b.file, " ".join(b.part_ids))
+                    for b in bom
+                ),
+            ),
+        ),
+        Section(
+            "Printing",
+            (
+                f"PLA, 0.4 mm nozzle, 0.2 mm layers, {INFILL * 100:.0f} % infill, 3 perimeters, "
+                f"no supports: every STL is already lying on its printing face. Holes carry "
+                f"{CLEARANCE} mm clearance per side; if a servo or screw does not fit, "
+                f"calibrate the printer's flow rather than scaling the parts.",
+                f"Estimated filament: {totals.mass_g:.0f} g of PLA; print time about "
+                f"{_minutes(totals.time_s)} (volumetric model at {EFFECTIVE_RATE_MM3_S:.0f} "
+                f"mm3/s, see production/bom.py).",
+            ),
+            table=Table(
+                ("file", "qty", "g each", "time each"),
+                tuple(
+                    (
+                        f"{item.colour}/{item.piece.name}",
+                        str(item.count),
+                        f"{e.mass_g:.1f}",
+                        _minutes(e.time_s),
+                    )
+                    for item, e in totals.per_item
+                ),
+            ),
+        ),
+        Section(
+            "Servo neutral (before fixing any bracket)",
+            (
+                f"Every hinge is built at its neutral angle, the rest pose of the drawing. "
+                f"Put the Pi, hat and battery in the core, plug each servo into its channel "
+                f"(wiring table) and run `python -m firmware selftest --config robot.toml --move`: "
+                f"after a slow sweep it holds every servo in the T pose, {neutral_us:.0f} us "
+                f"(0 deg). A servo tester at {neutral_us:.0f} "
+                f"us does the same. Only then press the horn on the spline so the bracket is "
+                f"straight in line with the frame, and fix it with the horn screw and the two "
+                f"horn screws into the bracket's arm.",
+            ),
+        ),
+        Section(
+            "Build steps (tree order, from the core outwards)",
+            (
+                "Screw each child's parent plate to its parent's slot: the screw heads go "
+                "inside the child (reach them before the child's own children go on; for a "
+                "hinge, fix its child to the bracket or middle leaf before the bracket goes "
+                "on the horn or the pin goes in). Route each servo cable through the "
+                "connectors' centre holes back to the core, tying it where it crosses a joint.",
+            ),
+            numbered=tuple(s.text for s in plan.steps),
+        ),
+        Section(
+            "Wiring: hinge -> servo channel",
+            (
+                "Channels follow the active hinges depth-first from the core: the order of "
+                "the brain's outputs and of robot.toml's servos.",
+            ),
+            table=Table(
+                ("hinge", "channel"), tuple((w.hinge_id, str(w.channel)) for w in plan.wiring)
+            ),
+        ),
+        Section(
+            "Marker and config",
+            (
+                f"Print {marker_file(plan.marker_id)} (ArUco {MARKER_DICTIONARY}, id "
+                f"{plan.marker_id}) at 100 % on matte paper: the black square must measure "
+                f"{MARKER_SIDE:.0f} mm (the paper square {MARKER_PAPER:.0f} mm); measure it and "
+                f"glue it into the lid's recess. The last page of the PDF is the marker at scale.",
+                "Copy robot.toml to the Pi (docs/build-a-robot.md, docs/robot-setup.md): "
+                "it holds the servo channels in the wiring table's order and marker id "
+                f"{plan.marker_id}.",
+            ),
+        ),
+    ]
+    return out
