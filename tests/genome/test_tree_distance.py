@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zss
 from hypothesis import given, settings
 
 from genome.body import Body, Part
@@ -126,3 +127,39 @@ def test_a_body_is_at_distance_0_from_itself(a: Body) -> None:
 def _shape(p: Part) -> tuple[object, ...]:
     """Type and slot-ordered children: what the distance compares."""
     return (p.type, tuple((s, _shape(c)) for s, c in sorted(p.children, key=lambda sc: sc[0])))
+
+
+class _RefNode:
+    """A node for the zss reference implementation."""
+
+    def __init__(self, label: tuple[PartType, int | None], children: list[_RefNode]) -> None:
+        self.label = label
+        self.children = children
+
+
+def _reference_tree(p: Part, slot: int | None = None) -> _RefNode:
+    kids = [_reference_tree(c, s) for s, c in sorted(p.children, key=lambda sc: sc[0])]
+    return _RefNode((p.type, slot), kids)
+
+
+def _reference(a: Body, b: Body) -> int:
+    """The same costs through the zss package (the thesis's Zhang-Shasha implementation)."""
+
+    def relabel(x: _RefNode, y: _RefNode) -> int:
+        return int(x.label[0] is not y.label[0]) + int(x.label[1] != y.label[1])
+
+    distance = zss.distance(
+        _reference_tree(a.root),
+        _reference_tree(b.root),
+        lambda node: node.children,
+        insert_cost=lambda node: 1,
+        remove_cost=lambda node: 1,
+        update_cost=relabel,
+    )
+    return round(float(distance))
+
+
+@settings(max_examples=150, deadline=None)
+@given(bodies(), bodies())
+def test_agrees_with_the_zss_reference(a: Body, b: Body) -> None:
+    assert tree_edit_distance(a, b) == _reference(a, b)
