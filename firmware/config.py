@@ -44,6 +44,9 @@ IMU_KINDS = ("mpu6050", "none")
 LIGHT_KINDS = ("bh1750", "pcf8591", "none")
 BRAIN_KINDS = ("spline", "sine", "cpg")
 LEARNER_ALGORITHMS = ("rlpower", "es", "none")
+FERTILITY_RULES = ("light", "fitness")
+MATE_SELECTIONS = ("anyone", "fitness", "similarity")
+INHERITANCES = ("darwinian", "lamarckian")
 
 DEFAULT_EVALUATION_TIME_S = 30.0
 DEFAULT_LIGHT_THRESHOLD = 0.85  # thesis: fertile at 85 % of the light source's maximum
@@ -144,11 +147,32 @@ class TrackingConfig:
 
 @dataclass(frozen=True)
 class MatingConfig:
-    """The UDP mating handshake: broadcast address and port, cooldown after mating."""
+    """The UDP mating handshake, fertility, mate selection and the genome sent to the server.
+
+    `peers` ("host:port" each) replaces the broadcast with a fixed list of addresses (tests on
+    loopback, networks that drop broadcasts). Fertility: `light` (light level at or above
+    `light_threshold`) or `fitness` (the learner's best fitness at or above
+    `fitness_threshold`). Selection: `anyone`, `fitness` (partner's best fitness at least
+    `min_partner_fitness`) or `similarity` (at most `max_tree_distance` tree edits away).
+    The cooldown lasts `cooldown_evaluations` evaluation times. `genome` is this robot's own
+    genome file; without one the robot does not mate. `lamarckian` inheritance sends the
+    learner's best brain in that genome. `server_url` empty: the tracking server's URL.
+    """
 
     broadcast_address: str = "255.255.255.255"
     port: int = MATING_UDP_PORT
     cooldown_evaluations: int = MATING_COOLDOWN_EVALUATIONS
+    fertility: str = "light"
+    fitness_threshold: float = 0.0
+    selection: str = "anyone"
+    min_partner_fitness: float = 0.0
+    max_tree_distance: int = 10
+    peers: tuple[str, ...] = ()
+    round_timeout_s: float = 20.0
+    replay_window_s: float = 30.0
+    genome: Path | None = None
+    inheritance: str = "darwinian"
+    server_url: str = ""
 
 
 @dataclass(frozen=True)
@@ -395,10 +419,34 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
     tracking_table.done()
 
     mating_table = top.table("mating")
+    peers = mating_table.raw("peers", [])
+    if not isinstance(peers, list) or not all(isinstance(p, str) for p in peers):
+        raise mating_table.fail("peers", 'expected a list of "host:port" strings')
+    for peer in peers:
+        host, _, port_text = peer.rpartition(":")
+        if not host or not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
+            raise mating_table.fail("peers", f'{peer!r} is not "host:port"')
+    genome_text = mating_table.raw("genome", None)
+    if genome_text is not None and (not isinstance(genome_text, str) or not genome_text):
+        raise mating_table.fail("genome", "expected the path of the robot's genome file")
+    genome_path = None if genome_text is None else Path(genome_text)
+    if genome_path is not None and not genome_path.is_absolute() and base_dir is not None:
+        genome_path = base_dir / genome_path
     mating = MatingConfig(
         mating_table.string("broadcast_address", "255.255.255.255"),
         mating_table.integer("port", MATING_UDP_PORT, 1, 65535),
         mating_table.integer("cooldown_evaluations", MATING_COOLDOWN_EVALUATIONS, low=0),
+        fertility=mating_table.string("fertility", "light", FERTILITY_RULES),
+        fitness_threshold=mating_table.number("fitness_threshold", 0.0),
+        selection=mating_table.string("selection", "anyone", MATE_SELECTIONS),
+        min_partner_fitness=mating_table.number("min_partner_fitness", 0.0),
+        max_tree_distance=mating_table.integer("max_tree_distance", 10, low=0),
+        peers=tuple(peers),
+        round_timeout_s=mating_table.number("round_timeout_s", 20.0, positive=True),
+        replay_window_s=mating_table.number("replay_window_s", 30.0, positive=True),
+        genome=genome_path,
+        inheritance=mating_table.string("inheritance", "darwinian", INHERITANCES),
+        server_url=mating_table.string("server_url", ""),
     )
     mating_table.done()
 
@@ -552,6 +600,16 @@ def _servo_document(servo: ServoConfig) -> dict[str, Any]:
     return document
 
 
+def _mating_document(mating: MatingConfig) -> dict[str, Any]:
+    document = dataclasses.asdict(mating)
+    document["peers"] = list(mating.peers)
+    if mating.genome is None:
+        del document["genome"]
+    else:
+        document["genome"] = str(mating.genome)
+    return document
+
+
 def config_document(config: RobotConfig) -> dict[str, Any]:
     """The config as a TOML-ready dict (the file's units: degrees, microseconds)."""
     hw = config.hardware
@@ -595,7 +653,7 @@ def config_document(config: RobotConfig) -> dict[str, Any]:
         },
         "fitness": dataclasses.asdict(config.fitness),
         "tracking": dataclasses.asdict(config.tracking),
-        "mating": dataclasses.asdict(config.mating),
+        "mating": _mating_document(config.mating),
         "paths": {
             "checkpoint": str(config.paths.checkpoint),
             "log": str(config.paths.log),

@@ -20,6 +20,7 @@ from firmware.config import RobotConfig
 from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
 from firmware.learning.fitness import FitnessWeights
+from firmware.life import LifeMachine, LifeSettings
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
 from firmware.tracking import WindowMeasurement
@@ -83,6 +84,7 @@ class RobotCore:
         self._awaiting: int | None = None
         self._light_sum = 0.0
         self._light_count = 0
+        self.life = LifeMachine(LifeSettings.from_config(config))
 
     @property
     def awaiting(self) -> int | None:
@@ -111,14 +113,11 @@ class RobotCore:
                 light = self._light_sum / self._light_count if self._light_count else None
                 ended = WindowEnd(self.evaluations, self._window_start, t, light)
                 self._awaiting = self.evaluations
-        return TickOutput(targets, self._led(sensors), started, ended)
+        return TickOutput(targets, self._led(t, sensors), started, ended)
 
-    def _led(self, sensors: SensorReadings) -> LifeLed:
-        if sensors.light is not None and sensors.light >= self.config.light_threshold:
-            return LifeLed.FERTILE
-        if self._window_start is not None and self._awaiting is None:
-            return LifeLed.EVALUATING
-        return LifeLed.LEARNING
+    def _led(self, t: float, sensors: SensorReadings) -> LifeLed:
+        evaluating = self._window_start is not None and self._awaiting is None
+        return self.life.tick(t, sensors.light, evaluating, self.best_fitness).led
 
     def fitness_of(
         self, measurement: WindowMeasurement | None, light_mean: float | None

@@ -1,0 +1,54 @@
+"""Mating on the robot: signed UDP handshake between fertile robots, genome upload."""
+
+from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot, run_round
+from firmware.mating.envelope import (
+    EnvelopeError,
+    ReplayError,
+    ReplayGuard,
+    SignatureError,
+    open_envelope,
+    seal,
+)
+from firmware.mating.handshake import Agreement, Handshake, HandshakeTiming, Outcome
+from firmware.mating.messages import Message, MessageError, pair_robots
+from firmware.mating.offers import Offer, OfferClient, UploadResult
+from firmware.mating.selection import (
+    MateSelector,
+    MaximumTreeDistance,
+    MinimumFitness,
+    PeerInfo,
+    accept_anyone,
+    selector_for,
+)
+from firmware.mating.transport import UdpTransport, parse_peer
+
+__all__ = [
+    "Agreement",
+    "EnvelopeError",
+    "Handshake",
+    "HandshakeTiming",
+    "MateSelector",
+    "MatingAgent",
+    "MatingEvent",
+    "MaximumTreeDistance",
+    "Message",
+    "MessageError",
+    "MinimumFitness",
+    "Offer",
+    "OfferClient",
+    "Outcome",
+    "PeerInfo",
+    "ReplayError",
+    "ReplayGuard",
+    "SignatureError",
+    "Snapshot",
+    "UdpTransport",
+    "UploadResult",
+    "accept_anyone",
+    "open_envelope",
+    "pair_robots",
+    "parse_peer",
+    "run_round",
+    "seal",
+    "selector_for",
+]
