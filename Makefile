@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 STAMP := $(VENV)/.installed
-EXTRAS := robot,yaml,arena,production,dev
+EXTRAS := robot,yaml,arena,production,sim,dev
 # The dashboard test drives Debian's chromium (installed once, only if missing).
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -24,7 +24,7 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 typecheck: $(STAMP)
-	$(VENV)/bin/mypy genome firmware arena hardware production tests bench
+	$(VENV)/bin/mypy genome firmware arena hardware production sim tests bench
 
 $(CHROMIUM):
 	$(SUDO) apt-get update

@@ -1,0 +1,257 @@
+"""`python -m sim run|learn|bench|urdf|stability`: the PyBullet twin from the command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from firmware.config import ConfigError
+from genome.body import BodyError
+from genome.formats import read_genome
+from genome.formats.common import GenomeFileError
+from genome.genome import Genome
+from sim.controllers import EvaluationRecord, finite
+from sim.scenarios import ALGORITHMS, BRAIN_KINDS, add_driven, brain_genome, robot_config
+from sim.stability import SimulationError
+from sim.video import VideoError
+
+ERRORS = (
+    GenomeFileError,
+    BodyError,
+    ConfigError,
+    SimulationError,
+    VideoError,
+    ValueError,
+    OSError,
+)
+VIDEO_FPS = 25.0
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text}: must be a number > 0")
+    return value
+
+
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 1")
+    return value
+
+
+def _genome(ref: str) -> Genome:
+    genome = read_genome(ref)
+    if genome.name is None:
+        genome = Genome(
+            genome.body, Path(ref).stem, genome.brain, genome.robogen_brain, genome.lineage
+        )
+    return genome
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Walk a robot with a brain, through its firmware (default) or directly; maybe film it."""
+    from sim.render import chase_frame
+    from sim.scenarios import run_world
+    from sim.video import VideoWriter
+    from sim.world import World
+
+    genome = _genome(args.genome)
+    name = genome.name or "robot"
+    rng = np.random.default_rng(args.seed)
+    brain = brain_genome(args.brain, genome, rng)
+    config = robot_config(genome, name, args.marker, brain=brain)
+    video = VideoWriter(Path(args.video), VIDEO_FPS) if args.video else None
+    visuals = "cad" if video is not None else "none"
+    with World(arena=args.arena, visuals=visuals) as world:
+        driven = add_driven(world, genome, name, config, not args.direct, rng)
+        start = driven.robot.fix(0.0)
+        every = max(1, round(world.settings.control_hz / VIDEO_FPS))
+
+        def film(w: World) -> None:
+            if video is not None and w.ticks % every == 0:
+                video.add(chase_frame(w, driven.robot))
+
+        if video is not None:
+            video.add(chase_frame(world, driven.robot))
+        try:
+            run_world(world, [driven], args.seconds, on_tick=film)
+        finally:
+            if video is not None:
+                video.close()
+        end = driven.robot.fix(world.time)
+        _, rotation = driven.robot.core_frame()
+    distance = math.hypot(end.x - start.x, end.y - start.y)
+    result = {
+        "robot": name,
+        "brain": args.brain,
+        "firmware": not args.direct,
+        "seconds": args.seconds,
+        "start": [round(start.x, 4), round(start.y, 4)],
+        "end": [round(end.x, 4), round(end.y, 4)],
+        "distance_m": round(distance, 4),
+        "speed_m_s": round(distance / args.seconds, 5),
+        "upright": bool(rotation[2, 2] > 0.5),
+        "video": args.video,
+    }
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"{name}: {args.brain} brain ({'firmware' if not args.direct else 'direct'}), "
+            f"{args.seconds:g} s: moved {distance:.3f} m ({distance / args.seconds * 100:.2f} cm/s)"
+            + (f"; video {args.video}" if args.video else "")
+        )
+    return 0
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    """Onboard RL PoWER in the twin, online; one line per evaluation."""
+    from sim.scenarios import learning_run
+
+    genome = _genome(args.genome)
+    best = 0.0
+
+    def show(record: EvaluationRecord) -> None:
+        nonlocal best
+        best = max(best, record.speed_m_s)
+        if args.json:
+            line = {
+                "evaluation": record.index,
+                "fitness": finite(record.fitness),
+                "speed": round(record.speed_m_s, 6),
+                "best_speed": round(best, 6),
+                "displacement": round(record.displacement_m, 5),
+                "path": round(record.path_m, 5),
+                "duration": round(record.duration_s, 3),
+                "t": round(record.ended_s, 3),
+                "reason": record.reason,
+            }
+            print(json.dumps(line), flush=True)
+        else:
+            fitness = "-" if record.fitness is None else f"{record.fitness:.4f}"
+            print(
+                f"evaluation {record.index:4d}  fitness {fitness}  speed "
+                f"{record.speed_m_s * 100:6.2f} cm/s  best {best * 100:6.2f} cm/s",
+                flush=True,
+            )
+
+    learning_run(
+        genome,
+        args.algorithm,
+        args.evaluations,
+        args.eval_seconds,
+        args.seed,
+        show,
+        arena=args.arena,
+    )
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Real-time factors and memory per robot."""
+    from sim.bench import run_bench
+
+    result = run_bench(args.seconds, args.crowd_seconds)
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        for key, value in result.to_json().items():
+            print(f"{key:22s} {value}")
+    return 0
+
+
+def cmd_urdf(args: argparse.Namespace) -> int:
+    """Write a genome's URDF."""
+    from sim.urdf import write_urdf
+
+    genome = _genome(args.genome)
+    write_urdf(genome, Path(args.output))
+    print(f"wrote {args.output}")
+    return 0
+
+
+def cmd_stability(args: argparse.Namespace) -> int:
+    """The stability sweep; exit status 1 if anything blew up."""
+    from sim.sweep import stability_sweep
+
+    report = stability_sweep(
+        args.bodies, args.seconds, args.first_seed, not args.no_zoo, args.workers
+    )
+    if args.json:
+        print(json.dumps(report.to_json()))
+    else:
+        for failure in report.failures:
+            print(f"FAIL {failure.name} (seed {failure.seed}): {failure.problem}")
+        print(
+            f"{report.bodies} bodies x {args.seconds:g} s: {len(report.failures)} blew up "
+            f"({report.wall_s:.0f} s wall clock)"
+        )
+    return 1 if report.failures else 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of `python -m sim`."""
+    parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="walk a robot with a brain")
+    run.add_argument("genome", help="genome file or zoo name (e.g. spider9)")
+    run.add_argument("--brain", choices=BRAIN_KINDS, default="sine")
+    run.add_argument("--seconds", type=_positive, default=10.0)
+    run.add_argument("--video", help="write a video of the gait (.mp4 or .gif)")
+    run.add_argument("--direct", action="store_true", help="brain straight to the joints")
+    run.add_argument("--arena", action="store_true", help="the thesis arena, not a plane")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--marker", type=int, default=1)
+    run.add_argument("--json", action="store_true")
+    run.set_defaults(func=cmd_run)
+
+    learn = sub.add_parser("learn", help="onboard RL PoWER in the twin")
+    learn.add_argument("genome")
+    learn.add_argument("--algorithm", choices=ALGORITHMS, default="D")
+    learn.add_argument("--evaluations", type=_count, default=30)
+    learn.add_argument("--eval-seconds", type=_positive, default=30.0)
+    learn.add_argument("--seed", type=int, default=0)
+    learn.add_argument("--arena", action="store_true")
+    learn.add_argument("--json", action="store_true")
+    learn.set_defaults(func=cmd_learn)
+
+    bench = sub.add_parser("bench", help="real-time factors")
+    bench.add_argument("--seconds", type=_positive, default=30.0)
+    bench.add_argument("--crowd-seconds", type=_positive, default=10.0)
+    bench.add_argument("--json", action="store_true")
+    bench.set_defaults(func=cmd_bench)
+
+    urdf = sub.add_parser("urdf", help="export a URDF")
+    urdf.add_argument("genome")
+    urdf.add_argument("-o", "--output", required=True)
+    urdf.set_defaults(func=cmd_urdf)
+
+    stability = sub.add_parser("stability", help="random bodies must not blow up")
+    stability.add_argument("--bodies", type=int, default=1000)
+    stability.add_argument("--seconds", type=_positive, default=30.0)
+    stability.add_argument("--first-seed", type=int, default=0)
+    stability.add_argument("--workers", type=_count, default=1)
+    stability.add_argument("--no-zoo", action="store_true")
+    stability.add_argument("--json", action="store_true")
+    stability.set_defaults(func=cmd_stability)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; errors are one line naming what is wrong."""
+    args = build_parser().parse_args(argv)
+    try:
+        status: int = args.func(args)
+    except ERRORS as error:
+        print(f"sim {args.command}: {error}", file=sys.stderr)
+        return 1
+    return status

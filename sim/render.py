@@ -1,0 +1,149 @@
+"""Pictures of a world: overhead tracking-camera frames with ArUco markers, and gait videos.
+
+Overhead frames: PyBullet's TINY_RENDERER (no GPU, works headless) draws the scene from a
+pinhole camera 2.5 m above the floor looking straight down (image x along floor +x, image
+y along floor -y, like arena/vision's synthetic camera); the renderer cannot texture a box
+with a marker, so each robot's marker (DICT_4X4_50, its `marker` id, 70 mm black square on a
+95 mm white border, top edge towards the core's +x, i.e. the Fix heading) is then pasted at
+the projected corners of its core's lid with OpenCV's warpPerspective. The pinhole model
+is returned with the frame, so a tracker can be calibrated exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pybullet as pb
+from numpy.typing import NDArray
+
+from arena.vision.markers import DEFAULT_DICTIONARY, marker_dictionary, marker_modules
+from sim.robot import SimRobot
+from sim.world import ARENA_SIZE_M, World
+
+CAMERA_HEIGHT_M = 2.5
+MARKER_SIZE_M = 0.07
+MARKER_BORDER_M = 0.095
+NEAR_M, FAR_M = 0.1, 10.0
+
+Image = NDArray[np.uint8]
+
+
+@dataclass(frozen=True)
+class Pinhole:
+    """An overhead pinhole camera: focal length (px), image size, position (m)."""
+
+    width: int
+    height: int
+    focal_px: float
+    position: tuple[float, float, float]
+
+    def matrix(self) -> NDArray[np.float64]:
+        """Intrinsic matrix."""
+        cx, cy = (self.width - 1) / 2, (self.height - 1) / 2
+        return np.array([[self.focal_px, 0, cx], [0, self.focal_px, cy], [0, 0, 1.0]])
+
+    def project(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Pixel coordinates (n x 2) of world points (n x 3)."""
+        p = np.atleast_2d(points)
+        depth = self.position[2] - p[:, 2]
+        u = (p[:, 0] - self.position[0]) * self.focal_px / depth + (self.width - 1) / 2
+        v = -(p[:, 1] - self.position[1]) * self.focal_px / depth + (self.height - 1) / 2
+        return np.stack([u, v], axis=1)
+
+    def floor_point(self, u: float, v: float, z: float = 0.0) -> tuple[float, float]:
+        """The world (x, y) at height z seen at pixel (u, v)."""
+        depth = self.position[2] - z
+        x = (u - (self.width - 1) / 2) * depth / self.focal_px + self.position[0]
+        y = -(v - (self.height - 1) / 2) * depth / self.focal_px + self.position[1]
+        return x, y
+
+
+def overhead_camera(world: World, width: int = 1280, height: int = 960) -> Pinhole:
+    """A camera that sees the whole arena (or 3 x 2.2 m around the origin on the plane)."""
+    span_x, span_y = ARENA_SIZE_M
+    centre = (span_x / 2, span_y / 2) if world.arena else (0.0, 0.0)
+    focal = min(width / (span_x * 1.08), height / (span_y * 1.08)) * CAMERA_HEIGHT_M
+    return Pinhole(width, height, focal, (centre[0], centre[1], CAMERA_HEIGHT_M))
+
+
+def _render(
+    world: World,
+    eye: tuple[float, float, float],
+    target: tuple[float, float, float],
+    up: tuple[float, float, float],
+    fov_deg: float,
+    width: int,
+    height: int,
+) -> Image:
+    view = pb.computeViewMatrix(eye, target, up, physicsClientId=world.client)
+    projection = pb.computeProjectionMatrixFOV(
+        fov_deg, width / height, NEAR_M, FAR_M, physicsClientId=world.client
+    )
+    _, _, rgba, _, _ = pb.getCameraImage(
+        width,
+        height,
+        view,
+        projection,
+        renderer=pb.ER_TINY_RENDERER,
+        shadow=0,
+        physicsClientId=world.client,
+    )
+    pixels = np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))
+    return np.ascontiguousarray(pixels[:, :, :3])
+
+
+def marker_image(marker: int, px: int = 300, dictionary: str = DEFAULT_DICTIONARY) -> Image:
+    """The marker with its white border as printed for a lid (RGB, square)."""
+    modules = marker_modules(dictionary)
+    inner = round(px * MARKER_SIZE_M / MARKER_BORDER_M / modules) * modules
+    black = cv2.aruco.generateImageMarker(marker_dictionary(dictionary), marker, inner)
+    canvas = np.full((px, px), 255, np.uint8)
+    offset = (px - inner) // 2
+    canvas[offset : offset + inner, offset : offset + inner] = black
+    return np.ascontiguousarray(np.stack([canvas] * 3, axis=2))
+
+
+def lid_corners(robot: SimRobot, size: float = MARKER_BORDER_M) -> NDArray[np.float64]:
+    """The marker square's 3D corners on the lid, OpenCV order, top edge towards core +x."""
+    centre, rotation = robot.core_frame()
+    lid = centre + rotation[:, 2] * (robot.layout.links[0].boxes[0].size[2] / 2)
+    up, right = rotation[:, 0] * size / 2, -rotation[:, 1] * size / 2
+    return np.array([lid - right + up, lid + right + up, lid + right - up, lid - right - up])
+
+
+def overhead_frame(world: World, camera: Pinhole | None = None) -> tuple[Image, Pinhole]:
+    """An overhead frame (RGB) with every robot's marker on its lid, and its camera."""
+    cam = camera or overhead_camera(world)
+    fov = math.degrees(2 * math.atan((cam.height / 2) / cam.focal_px))
+    eye = cam.position
+    frame = _render(world, eye, (eye[0], eye[1], 0.0), (0.0, 1.0, 0.0), fov, cam.width, cam.height)
+    for robot in world.robots:
+        paste_marker(frame, robot, cam)
+    return frame, cam
+
+
+def paste_marker(frame: Image, robot: SimRobot, camera: Pinhole) -> None:
+    """Draw a robot's marker into an overhead frame (in place) if its lid faces the camera."""
+    _, rotation = robot.core_frame()
+    if rotation[2, 2] < 0.2:
+        return
+    image = marker_image(robot.marker)
+    n = image.shape[0] - 1
+    source = np.array([[0, 0], [n, 0], [n, n], [0, n]], np.float32)
+    target = camera.project(lid_corners(robot)).astype(np.float32)
+    warp = cv2.getPerspectiveTransform(source, target)
+    size = (frame.shape[1], frame.shape[0])
+    warped = cv2.warpPerspective(image, warp, size, flags=cv2.INTER_LINEAR)
+    mask = cv2.warpPerspective(np.full(image.shape[:2], 255, np.uint8), warp, size)
+    frame[mask > 127] = warped[mask > 127]
+
+
+def chase_frame(world: World, robot: SimRobot, width: int = 640, height: int = 480) -> Image:
+    """A three-quarter view that follows a robot (for gait videos)."""
+    centre, _ = robot.core_frame()
+    target = (float(centre[0]), float(centre[1]), 0.03)
+    eye = (target[0] - 0.55, target[1] - 0.75, 0.55)
+    return _render(world, eye, target, (0.0, 0.0, 1.0), 45.0, width, height)

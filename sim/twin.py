@@ -1,0 +1,105 @@
+"""The unchanged firmware inside a simulated robot: RobotCore and the real drivers on twin buses.
+
+Per control tick, in this order (the firmware service's tick without threads and network):
+physics state -> chips (`TwinChips.sense`), `hardware.read_sensors()` through the MPU-6050 and
+light drivers, `RobotCore.tick(t, sensors)`, `hardware.servos.command(targets, period)` through
+the PCA9685 (or pigpio) driver, `hardware.show(led)`, then the pulses the chips carry become
+joint targets via each servo's calibration. The clock the drivers see is simulation time;
+their `sleep` (only used during set-up on a bus that never fails) does not move it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from firmware.config import RobotConfig
+from firmware.learning.base import Learner
+from firmware.runtime.core import Evaluation, RobotCore, TickOutput
+from firmware.runtime.hardware import RobotHardware, build_hardware
+from firmware.tracking import WindowMeasurement
+from sim.light_model import LightModel
+from sim.physics import PhysicsSettings
+from sim.robot import SimRobot
+from sim.twin_buses import TwinChips, TwinPi, TwinSMBus
+
+
+@dataclass(frozen=True)
+class TwinNoise:
+    """Sensor noise of the twin's chips (standard deviations; zero by default)."""
+
+    accel_m_s2: float = 0.0
+    gyro_rad_s: float = 0.0
+
+
+NO_NOISE = TwinNoise()
+
+
+class FirmwareTwin:
+    """One robot's firmware (core, learner, drivers) driving a SimRobot."""
+
+    def __init__(
+        self,
+        robot: SimRobot,
+        config: RobotConfig,
+        learner: Learner | None,
+        settings: PhysicsSettings,
+        light: LightModel,
+        clock: Callable[[], float],
+        rng: np.random.Generator,
+        noise: TwinNoise = NO_NOISE,
+    ) -> None:
+        if config.hinge_count != robot.hinge_count:
+            raise ValueError(
+                f"robot {robot.name}: the config has {config.hinge_count} servos, the body "
+                f"{robot.hinge_count} active hinges"
+            )
+        if abs(config.tick_rate_hz - settings.control_hz) > 1e-9:
+            raise ValueError(
+                f"robot {robot.name}: firmware ticks at {config.tick_rate_hz} Hz, the world "
+                f"controls at {settings.control_hz} Hz"
+            )
+        self.robot = robot
+        self.config = config
+        self.light = light
+        self.period = 1.0 / config.tick_rate_hz
+        self.chips = TwinChips(
+            config, self.period, settings.gravity_m_s2, rng, (noise.accel_m_s2, noise.gyro_rad_s)
+        )
+        self.pi = TwinPi()
+        self.smbus = TwinSMBus(self.chips.chip_list, clock)
+        self.hardware: RobotHardware = build_hardware(
+            config, self.pi, self.smbus, clock=clock, sleep=lambda seconds: None
+        )
+        self.core = RobotCore(config, learner)
+        self._clock = clock
+        self.last_light: float | None = None
+
+    def tick(self) -> TickOutput:
+        """One firmware tick at the current simulation time; joint targets are set."""
+        robot = self.robot
+        centre, rotation, velocity, angular = robot.core_motion()
+        level = None
+        if self.chips.wants_light:
+            point, facing = robot.light_sensor((centre, rotation))
+            level = self.light.level(point, facing)
+        self.chips.sense(rotation, velocity, angular, level)
+        sensors = self.hardware.read_sensors()
+        self.last_light = sensors.light
+        out = self.core.tick(self._clock(), sensors)
+        self.hardware.servos.command(out.targets_rad, self.period)
+        self.hardware.show(out.led)
+        robot.set_targets(self.chips.servo_targets(self.pi))
+        return out
+
+    def complete(
+        self, index: int, measurement: WindowMeasurement | None, light_mean: float | None
+    ) -> Evaluation:
+        """Hand a window's measurement to the core (its learner proposes the next policy)."""
+        return self.core.complete(index, measurement, light_mean)
+
+    def led_colour(self) -> str:
+        """The colour the status LED shows now."""
+        return self.pi.led_colour(self.config.hardware.led.pins)

@@ -1,0 +1,283 @@
+"""The twin's buses: a fake `pigpio.pi` and a fake `SMBus` whose chips are fed by physics.
+
+The firmware's drivers talk to these exactly as to the real buses. The I2C chips are the
+firmware's own register-level emulations (firmware.hal.mock_chips: PCA9685, MPU-6050,
+BH1750, PCF8591), so register semantics live in one place; here they are fed from the
+physics each tick (`TwinChips.sense`) and read back for the servo pulses
+(`TwinChips.servo_pulses`). Unlike the firmware's MockSMBus and MockPi these keep no
+transaction logs (a long run would grow without bound) and inject no faults.
+
+MPU-6050: the accelerometer reads the specific force at the core's centre, a - g, where a is
+the finite difference of the centre's velocity over the last control tick (so at rest it
+reads +1 g on the core's z), and the gyro the core's angular velocity, both in the chip's
+frame = the core's frame; the chip scales them by its range registers (encode_sample).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from firmware.config import RobotConfig
+from firmware.hal import mpu6050 as mpu
+from firmware.hal import pca9685 as pca
+from firmware.hal.buses import PIGPIO_OUTPUT
+from firmware.hal.i2c_retry import EREMOTEIO
+from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
+from firmware.hal.mock_smbus import EmulatedChip
+from firmware.hal.pins import PCA9685_ADDRESS, RgbPins
+from firmware.hal.status_led import COLOURS
+
+FloatArray = NDArray[np.float64]
+PULSE_RANGE_US = (500, 2500)
+PCF8591_REFERENCE_V = 3.3
+
+
+class TwinPi:
+    """A `pigpio.pi` stand-in: servo pulse widths and GPIO levels, nothing recorded."""
+
+    def __init__(self) -> None:
+        self.connected = True
+        self.levels: dict[int, int] = {}
+        self.modes: dict[int, int] = {}
+        self._servo: dict[int, int] = {}
+
+    def set_mode(self, gpio: int, mode: int) -> int:
+        """Set a GPIO's mode."""
+        self.modes[gpio] = mode
+        return 0
+
+    def write(self, gpio: int, level: int) -> int:
+        """Drive a GPIO (its servo pulses stop, as with pigpio)."""
+        self.modes[gpio] = PIGPIO_OUTPUT
+        self._servo.pop(gpio, None)
+        self.levels[gpio] = level
+        return 0
+
+    def set_servo_pulsewidth(self, user_gpio: int, pulsewidth: int) -> int:
+        """Start (500..2500 us) or stop (0) pulses; other widths are pigpio errors."""
+        width = int(pulsewidth)
+        if width != 0 and not PULSE_RANGE_US[0] <= width <= PULSE_RANGE_US[1]:
+            raise ValueError(f"twin pigpio: pulsewidth {width} not 0 or 500-2500")
+        if width == 0:
+            self._servo.pop(user_gpio, None)
+        else:
+            self._servo[user_gpio] = width
+        return 0
+
+    def get_servo_pulsewidth(self, user_gpio: int) -> int:
+        """The pulse width a GPIO sends (pigpio raises when it sends none)."""
+        if user_gpio not in self._servo:
+            raise ValueError(f"twin pigpio: GPIO {user_gpio} is not in use for servo pulses")
+        return self._servo[user_gpio]
+
+    def stop(self) -> None:
+        """Disconnect."""
+        self.connected = False
+
+    def pulse_us(self, gpio: int) -> int:
+        """The pulse width on a GPIO now (0 = none)."""
+        return self._servo.get(gpio, 0)
+
+    def led_colour(self, pins: RgbPins) -> str:
+        """The colour name the status LED shows."""
+        lit = tuple(
+            bool(self.levels.get(g, int(pins.active_low))) != pins.active_low for g in pins.gpios
+        )
+        return next((name for name, rgb in COLOURS.items() if rgb == lit), "off")
+
+
+class TwinMPU6050(MockMPU6050):
+    """The firmware's MPU-6050 emulation, encoding a sample only when motion or ranges change."""
+
+    _key: tuple[object, ...] = ()
+
+    def _latch(self) -> None:
+        if self.asleep:
+            return
+        accel_config = self.registers[mpu.ACCEL_CONFIG]
+        gyro_config = self.registers[mpu.GYRO_CONFIG]
+        key = (accel_config, gyro_config, self.acceleration, self.rotation_rate)
+        if key == self._key:
+            return
+        self._key = key
+        sample = mpu.ImuSample(self.acceleration, self.rotation_rate, self.temperature_c)
+        self._latched = mpu.encode_sample(
+            sample,
+            mpu.AccelRange((accel_config >> mpu.FS_SEL_SHIFT) & 3),
+            mpu.GyroRange((gyro_config >> mpu.FS_SEL_SHIFT) & 3),
+            self.chip,
+        )
+
+
+class TwinPCA9685(MockPCA9685):
+    """The firmware's PCA9685 emulation with a fast path for one channel's 4-byte write.
+
+    Which channels changed since the last decode is tracked, so reading the pulses back each
+    tick costs nothing for servos that hold.
+    """
+
+    def __init__(self, address: int = PCA9685_ADDRESS) -> None:
+        super().__init__(address)
+        self.changed: set[int] | None = None  # None: every channel may have changed
+
+    def i2c_write(self, data: Sequence[int], now: float) -> None:
+        """Channel block writes go straight to the registers; the rest as the datasheet says."""
+        register = data[0]
+        offset = register - pca.LED0_ON_L
+        if (
+            len(data) == 5
+            and 0 <= offset < 4 * pca.CHANNELS
+            and offset % 4 == 0
+            and self.registers[pca.MODE1] & pca.MODE1_AI
+        ):
+            self.registers[register : register + 4] = data[1:]
+            self._pointer = (register + 4) & 0xFF
+            if self.changed is not None:
+                self.changed.add(offset // 4)
+            return
+        super().i2c_write(data, now)
+        self.changed = None
+
+
+class TwinSMBus:
+    """An `smbus2.SMBus` stand-in over emulated chips; absent addresses NACK (errno 121)."""
+
+    def __init__(self, chips: Sequence[EmulatedChip], clock: Callable[[], float]) -> None:
+        self.chips = {chip.address: chip for chip in chips}
+        self._clock = clock
+
+    def _chip(self, address: int) -> EmulatedChip:
+        chip = self.chips.get(address)
+        if chip is None:
+            raise OSError(EREMOTEIO, "Remote I/O error")
+        return chip
+
+    def read_byte(self, i2c_addr: int) -> int:
+        """A plain one-byte read."""
+        return self._chip(i2c_addr).i2c_read(1, self._clock())[0]
+
+    def write_byte(self, i2c_addr: int, value: int) -> None:
+        """A plain one-byte write."""
+        self._chip(i2c_addr).i2c_write([value], self._clock())
+
+    def read_byte_data(self, i2c_addr: int, register: int) -> int:
+        """Register byte out, one byte in."""
+        chip = self._chip(i2c_addr)
+        now = self._clock()
+        chip.i2c_write([register], now)
+        return chip.i2c_read(1, now)[0]
+
+    def write_byte_data(self, i2c_addr: int, register: int, value: int) -> None:
+        """Register byte and one value byte out."""
+        self._chip(i2c_addr).i2c_write([register, value], self._clock())
+
+    def read_i2c_block_data(self, i2c_addr: int, register: int, length: int) -> list[int]:
+        """Register byte out, `length` bytes in."""
+        chip = self._chip(i2c_addr)
+        now = self._clock()
+        chip.i2c_write([register], now)
+        return chip.i2c_read(length, now)
+
+    def write_i2c_block_data(self, i2c_addr: int, register: int, data: Sequence[int]) -> None:
+        """Register byte and data out."""
+        self._chip(i2c_addr).i2c_write([register, *data], self._clock())
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class TwinChips:
+    """The chips of one robot's config, and how physics feeds them and servos read them."""
+
+    def __init__(
+        self,
+        config: RobotConfig,
+        control_period_s: float,
+        gravity_m_s2: float,
+        rng: np.random.Generator,
+        imu_noise: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        hw = config.hardware
+        self.config = config
+        self.period = control_period_s
+        self.gravity = np.array([0.0, 0.0, gravity_m_s2])
+        self.pca: TwinPCA9685 | None = None
+        self.imu: TwinMPU6050 | None = None
+        self.bh1750: MockBH1750 | None = None
+        self.pcf8591: MockPCF8591 | None = None
+        chips: list[EmulatedChip] = []
+        if hw.servo_backend == "pca9685":
+            self.pca = TwinPCA9685(hw.pca9685_address)
+            chips.append(self.pca)
+        if hw.imu == "mpu6050":
+            self.imu = TwinMPU6050(hw.imu_address)
+            chips.append(self.imu)
+        if hw.light == "bh1750":
+            self.bh1750 = MockBH1750(hw.light_address, rng=rng)
+            chips.append(self.bh1750)
+        elif hw.light == "pcf8591":
+            self.pcf8591 = MockPCF8591(hw.light_address, reference_v=PCF8591_REFERENCE_V, rng=rng)
+            chips.append(self.pcf8591)
+        self.chip_list = chips
+        self._channels = [s.calibration.channel for s in hw.servos]
+        self._calibrations = hw.calibrations
+        self._previous_velocity: FloatArray | None = None
+        self._rng = rng
+        self._noise = imu_noise
+        self._targets: list[float | None] = [None] * len(self._channels)
+
+    def sense(
+        self,
+        rotation: FloatArray,
+        velocity: FloatArray,
+        angular: FloatArray,
+        light_level: float | None,
+    ) -> None:
+        """Load this tick's physics into the chips (core rotation, centre velocity, light)."""
+        if self.imu is not None:
+            previous = self._previous_velocity if self._previous_velocity is not None else velocity
+            accel = (velocity - previous) / self.period + self.gravity
+            self._previous_velocity = velocity
+            a = rotation.T @ accel
+            w = rotation.T @ angular
+            if self._noise[0] > 0.0:
+                a = a + self._rng.normal(0.0, self._noise[0], 3)
+            if self._noise[1] > 0.0:
+                w = w + self._rng.normal(0.0, self._noise[1], 3)
+            self.imu.acceleration = (float(a[0]), float(a[1]), float(a[2]))
+            self.imu.rotation_rate = (float(w[0]), float(w[1]), float(w[2]))
+        if light_level is not None:
+            if self.bh1750 is not None:
+                self.bh1750.lux = light_level * self.config.hardware.bh1750_full_scale_lux
+            elif self.pcf8591 is not None:
+                # The hat's photocell pulls the input low in light (PCF8591Photocell, inverted).
+                volts = (1.0 - light_level) * PCF8591_REFERENCE_V
+                self.pcf8591.set_voltage(self.config.hardware.pcf8591_channel, volts)
+
+    @property
+    def wants_light(self) -> bool:
+        """Whether the robot has a light sensor to feed."""
+        return self.bh1750 is not None or self.pcf8591 is not None
+
+    def servo_targets(self, pi: TwinPi) -> list[float | None]:
+        """Each servo's commanded angle (rad) from the pulses it receives; None when limp."""
+        chip = self.pca
+        changed = None if chip is None else chip.changed
+        for i, (channel, calibration) in enumerate(
+            zip(self._channels, self._calibrations, strict=True)
+        ):
+            if changed is not None and channel not in changed:
+                continue
+            pulse: float | None
+            if chip is not None:
+                pulse = chip.pulse_us(channel)
+            else:
+                width = pi.pulse_us(channel)
+                pulse = float(width) if width else None
+            self._targets[i] = None if pulse is None else calibration.angle_rad(pulse)
+        if chip is not None:
+            chip.changed = set()
+        return list(self._targets)
