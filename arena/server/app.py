@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from flask import Flask
 
+from arena.mating.api import mating
 from arena.server.api.context import EXTENSION
 from arena.server.api.dashboard import dashboard
 from arena.server.api.errors import register_error_handlers
@@ -25,6 +26,7 @@ def create_app(config: ServerConfig, service: ArenaService | None = None) -> Fla
     app.register_blueprint(tracking)
     app.register_blueprint(robots)
     app.register_blueprint(dashboard)
+    app.register_blueprint(mating)
     return app
 
 

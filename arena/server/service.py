@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 
+from arena.mating.service import MatingService
 from arena.server.auth import Keys, hash_key, load_or_create_admin_key
 from arena.server.config import ServerConfig
 from arena.server.store import Store
@@ -32,6 +33,7 @@ class ArenaService:
             )
         self._flusher = Flusher(self.tracker, config.flush_interval_s)
         self._flusher.start()
+        self.mating: MatingService | None = MatingService(config.data_dir, config.arena_key)
         self._closed = False
         if config.arena_key is None and not any(r.key for r in config.robots):
             log.warning("no arena or robot keys configured: robot endpoints are open")
@@ -42,4 +44,6 @@ class ArenaService:
             return
         self._closed = True
         self._flusher.stop()
+        if self.mating is not None:
+            self.mating.close()
         self.store.close()

@@ -59,6 +59,46 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE INDEX evaluations_by_marker ON evaluations (marker, start_t);
     """,
+    # 1 -> 2: the mating server (arena.mating.store): offers, completed pairs, offspring.
+    """
+    CREATE TABLE mating_offers (
+        pair TEXT NOT NULL,
+        robot INTEGER NOT NULL,
+        partner INTEGER NOT NULL,
+        name TEXT NOT NULL,
+        fitness REAL,
+        genome TEXT NOT NULL,
+        heritage TEXT,
+        received_t REAL NOT NULL,
+        PRIMARY KEY (pair, robot)
+    );
+    CREATE TABLE offspring (
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        pair TEXT NOT NULL UNIQUE,
+        name TEXT NOT NULL,
+        genome TEXT NOT NULL,
+        parent_a INTEGER NOT NULL,
+        parent_b INTEGER NOT NULL,
+        seed INTEGER NOT NULL,
+        operations TEXT NOT NULL,
+        generation INTEGER NOT NULL,
+        created_t REAL NOT NULL
+    );
+    CREATE TABLE matings (
+        pair TEXT PRIMARY KEY,
+        parent_a INTEGER NOT NULL,
+        parent_b INTEGER NOT NULL,
+        status TEXT NOT NULL,
+        reason TEXT NOT NULL,
+        seed INTEGER NOT NULL,
+        offspring INTEGER REFERENCES offspring(id),
+        completed_t REAL NOT NULL
+    );
+    CREATE TABLE settings (
+        key TEXT PRIMARY KEY,
+        value TEXT NOT NULL
+    );
+    """,
 )
 
 

@@ -241,5 +241,5 @@ def test_a_restarted_app_keeps_trails_windows_and_states(tmp_path: Path) -> None
 
 
 def test_the_store_schema_is_versioned(app: Flask) -> None:
-    assert service_of(app).store.version == 1
+    assert service_of(app).store.version == 2  # 1: tracking, 2: mating
     assert json.loads(json.dumps({"ok": True}))
