@@ -1,0 +1,167 @@
+"""The handshake over real UDP sockets on loopback, with 30 % loss; signed-envelope checks."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from firmware.mating.agent import run_round
+from firmware.mating.envelope import (
+    EnvelopeError,
+    ReplayError,
+    ReplayGuard,
+    SignatureError,
+    decode,
+    encode,
+    open_envelope,
+    seal,
+)
+from firmware.mating.handshake import Handshake, HandshakeTiming, Outcome
+from firmware.mating.messages import Message
+from firmware.mating.selection import PeerInfo
+from firmware.mating.transport import UdpTransport
+
+KEY = "arena-secret"
+
+
+def free_ports(n: int) -> list[int]:
+    sockets = []
+    for _ in range(n):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", 0))
+        sockets.append(s)
+    ports = [s.getsockname()[1] for s in sockets]
+    for s in sockets:
+        s.close()
+    return ports
+
+
+def run_herd(
+    ids: list[int], loss: float, seed: int, round_timeout_s: float = 4.5
+) -> dict[int, Outcome]:
+    ports = dict(zip(ids, free_ports(len(ids)), strict=True))
+    outcomes: dict[int, Outcome] = {}
+    errors: list[BaseException] = []
+    transports = {
+        i: UdpTransport(
+            KEY,
+            ("127.0.0.1", ports[i]),
+            [("127.0.0.1", p) for j, p in ports.items() if j != i],
+            drop_probability=loss,
+            duplicate_probability=0.1,
+            rng=np.random.default_rng(seed * 31 + i),
+        )
+        for i in ids
+    }
+    timing = HandshakeTiming(round_timeout_s=round_timeout_s)
+
+    def robot(i: int) -> None:
+        try:
+            handshake = Handshake(
+                PeerInfo(i), time.monotonic(), np.random.default_rng(seed * 7 + i), timing=timing
+            )
+            outcomes[i] = run_round(handshake, transports[i])
+        except BaseException as error:  # reported by the test
+            errors.append(error)
+
+    threads = [threading.Thread(target=robot, args=(i,)) for i in ids]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(round_timeout_s + 10.0)
+    for transport in transports.values():
+        transport.close()
+    assert not errors and not any(t.is_alive() for t in threads)
+    return outcomes
+
+
+@pytest.mark.parametrize(
+    ("ids", "seed"),
+    [
+        ([2, 7], 0),
+        ([2, 7], 1),
+        ([5, 1, 3], 2),
+        ([5, 1, 3], 3),
+        ([9, 4, 6, 1, 8], 4),
+        ([9, 4, 6, 1, 8], 5),
+    ],
+)
+def test_robots_on_loopback_pair_up_with_30_percent_loss(ids: list[int], seed: int) -> None:
+    started = time.monotonic()
+    outcomes = run_herd(ids, 0.3, seed)
+    assert set(outcomes) == set(ids)
+    agreed = {r: o.agreement for r, o in outcomes.items() if o.agreement is not None}
+    for robot, agreement in agreed.items():
+        mate = agreed[agreement.partner]
+        assert mate.partner == robot and mate.pair == agreement.pair
+    assert len(agreed) == 2 * (len(ids) // 2)
+    odd = [r for r, o in outcomes.items() if o.agreement is None]
+    for robot in odd:
+        assert outcomes[robot].reason.startswith("no partner within 4.5 s")
+        assert outcomes[robot].at_s - started < 6.0
+    for agreement_time in (o.at_s for o in outcomes.values() if o.agreement is not None):
+        assert agreement_time - started < 4.5
+
+
+def test_broadcast_on_the_loopback_network() -> None:
+    port = free_ports(1)[0]
+    transports = [UdpTransport(KEY, ("", port), [("127.255.255.255", port)]) for _ in range(2)]
+    try:
+        transports[0].send(Message("hello", 1, state="seeking"))
+        deadline = time.monotonic() + 2.0
+        got: list[Message] = []
+        while not got and time.monotonic() < deadline:
+            got = transports[1].receive(0.05)
+    finally:
+        for transport in transports:
+            transport.close()
+    assert [m.sender for m in got] == [1]
+
+
+def test_the_transport_drops_unsigned_tampered_and_replayed_datagrams() -> None:
+    b_port = free_ports(1)[0]
+    receiver = UdpTransport(KEY, ("127.0.0.1", b_port), [])
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        body = Message("propose", 1, 2, "1-2-0123456789abcdef").to_json()
+        good = seal(KEY, body, time.time())
+        tampered = dict(good, body={**body, "to": 3})
+        for datagram in (
+            encode(body),
+            encode(tampered),
+            encode(seal("other-key", body, time.time())),
+            encode(good),
+            encode(good),
+            b"\xff not json",
+        ):
+            sender.sendto(datagram, ("127.0.0.1", b_port))
+        time.sleep(0.1)
+        messages = receiver.receive(0.1)
+    finally:
+        sender.close()
+        receiver.close()
+    assert len(messages) == 1 and messages[0].to == 2
+    assert receiver.rejected["EnvelopeError"] == 2  # unsigned, not JSON
+    assert receiver.rejected["SignatureError"] == 2  # tampered, other key
+    assert receiver.rejected["ReplayError"] == 1
+
+
+def test_envelopes_cover_body_time_and_nonce() -> None:
+    envelope = seal(KEY, {"kind": "x", "n": [1, 2.5]}, 1000.0)
+    opened = open_envelope(KEY, decode(encode(envelope)))
+    assert opened.body == {"kind": "x", "n": [1, 2.5]} and opened.t == 1000.0
+    for field, value in (("t", 1000.5), ("nonce", "0" * 32), ("body", {"kind": "y"})):
+        with pytest.raises(SignatureError):
+            open_envelope(KEY, {**envelope, field: value})
+    with pytest.raises(EnvelopeError, match="missing mac"):
+        open_envelope(KEY, {k: v for k, v in envelope.items() if k != "mac"})
+    guard = ReplayGuard(window_s=30.0)
+    guard.check(opened, 1010.0)
+    with pytest.raises(ReplayError, match="nonce"):
+        guard.check(opened, 1011.0)
+    with pytest.raises(ReplayError, match="outside"):
+        ReplayGuard(30.0).check(opened, 1031.0)
