@@ -94,9 +94,10 @@ class LifeMachine:
             return self.state
         if self.state is LifeState.COOLDOWN and t < self._cooldown_until:
             return self.state
-        if self.fertile_condition(light, best_fitness):
+        fertile = self.fertile_condition(light, best_fitness)
+        if fertile:
             self._fertile_until = t + self.settings.fertile_hold_s
-        if t < self._fertile_until:
+        if fertile or t < self._fertile_until:
             self.state = LifeState.FERTILE
         else:
             self.state = LifeState.EVALUATING if evaluating else LifeState.LEARNING

@@ -23,6 +23,9 @@ from types import FrameType
 from typing import IO
 
 from firmware.config import RobotConfig
+from firmware.learning.base import Learner
+from firmware.life import LifeState
+from firmware.mating.agent import MatingAgent, Snapshot, load_own_genome
 from firmware.runtime.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from firmware.runtime.core import RobotCore, WindowEnd
 from firmware.runtime.hardware import RobotHardware, open_hardware
@@ -151,6 +154,62 @@ def start_watchdog(config_path: Path, options: RunOptions) -> subprocess.Popen[b
     return subprocess.Popen(command, start_new_session=True)
 
 
+def open_mating(config: RobotConfig, logger: logging.Logger) -> MatingAgent | None:
+    """The mating agent, or None (logged) when the robot has no genome, no key or no socket."""
+    reason = None
+    if config.mating.genome is None:
+        reason = "no mating.genome in the config"
+    elif not config.arena_key:
+        reason = "no arena_key (mating messages are signed with it)"
+    if reason is None:
+        try:
+            genome = load_own_genome(config)
+            if genome is not None:
+                return MatingAgent(config, genome, logger)
+        except (ValueError, OSError) as error:
+            reason = str(error)
+    log_event(logger, "mating_disabled", logging.WARNING, reason=reason)
+    return None
+
+
+def snapshot(core: RobotCore, learner: Learner | None) -> Snapshot:
+    """What the robot offers a partner now: best fitness, best brain, learned CPPNs."""
+    best = None if learner is None else learner.best()
+    heritage = None
+    pass_on = getattr(learner, "heritage", None)
+    if callable(pass_on):
+        from firmware.learning.seeding import heritage_to_json
+
+        heritage = heritage_to_json(pass_on("lamarckian"))
+    return Snapshot(core.best_fitness, None if best is None else best[0], heritage)
+
+
+def mating_step(
+    core: RobotCore, learner: Learner | None, agent: MatingAgent, logger: logging.Logger
+) -> None:
+    """Hand the agent's reports to the life machine; start or cancel rounds by fertility."""
+    life = core.life
+    while not agent.events.empty():
+        event = agent.events.get_nowait()
+        if event.kind == "agreed":
+            life.agreed()
+        elif event.kind in ("uploaded", "refused"):
+            life.mating_over(event.kind == "uploaded")
+        log_event(
+            logger,
+            "mating_" + event.kind,
+            partner=None if event.agreement is None else event.agreement.partner,
+            pair=None if event.agreement is None else event.agreement.pair,
+            detail=event.detail,
+            state=life.state.value,
+        )
+    if life.state is LifeState.FERTILE:
+        if not agent.busy:
+            agent.begin_round(snapshot(core, learner))
+    elif life.state is not LifeState.MATING:
+        agent.cancel()
+
+
 class FirmwareRun:
     """One `firmware run`: set up, loop, and always relax on the way out."""
 
@@ -217,6 +276,7 @@ class FirmwareRun:
                 log_event(logger, "watchdog_skipped", reason="in-process mock buses")
             else:
                 watchdog = start_watchdog(options.config_path, options)
+        agent = open_mating(config, logger)
         runner = RealTimeRunner(1.0 / config.tick_rate_hz)
         previous = {
             signum: signal.signal(signum, self._on_signal(runner))
@@ -224,6 +284,7 @@ class FirmwareRun:
         }
         period = 1.0 / config.tick_rate_hz
         health = {"imu": False, "light": False}
+        life_state = [""]
         status = 0
         try:
 
@@ -265,6 +326,11 @@ class FirmwareRun:
                     )
                     worker.jobs.put(_Job("save", checkpoint=evaluation.checkpoint))
                 out = core.tick(t, sensors)
+                if agent is not None:
+                    mating_step(core, learner, agent, logger)
+                if core.life.state.value != life_state[0]:
+                    life_state[0] = core.life.state.value
+                    log_event(logger, "life_state", state=life_state[0], t=round(t, 3))
                 hardware.servos.command(out.targets_rad, period)
                 hardware.show(out.led)
                 if out.window_started is not None:
@@ -288,6 +354,8 @@ class FirmwareRun:
             stats = runner.stats()
             logger.exception("traceback")
         finally:
+            if agent is not None:
+                agent.close()
             hardware.close()
             heartbeat.stopped()
             heartbeat.close()
