@@ -25,7 +25,6 @@ from firmware.mating.handshake import Agreement, Handshake, HandshakeTiming, Out
 from firmware.mating.offers import Offer, OfferClient, UploadResult
 from firmware.mating.selection import PeerInfo, selector_for
 from firmware.mating.transport import Address, UdpTransport, parse_peer
-from firmware.runtime.logs import log_event
 from genome.body import Body
 from genome.formats import read_genome
 from genome.formats.canonical_json import write_json
@@ -176,18 +175,11 @@ class MatingAgent:
                 return
             agreed.append(outcome.agreement)
             self.events.put(MatingEvent("agreed", outcome.agreement))
-            log_event(
-                self.logger,
-                "mate_found",
-                partner=outcome.agreement.partner,
-                pair=outcome.agreement.pair,
-                proposer=outcome.agreement.proposer,
-            )
 
         try:
             outcome = run_round(handshake, self.transport, stop=self._stop, on_outcome=told)
         except OSError as error:
-            log_event(self.logger, "mating_error", logging.ERROR, error=str(error))
+            self.logger.error("mating round: network error: %s", error)
             self.events.put(MatingEvent("no_partner", detail=f"network error: {error}"))
             return
         if outcome.agreement is None:
@@ -210,16 +202,10 @@ class MatingAgent:
         )
         result = self.client.upload(offer, self._closing)
         kind = "uploaded" if result.acknowledged else "refused"
-        log_event(
-            self.logger,
-            "offer_" + kind,
-            logging.INFO if result.acknowledged else logging.WARNING,
-            pair=agreement.pair,
-            status=result.status,
-            attempts=result.attempts,
-            error=result.error,
-        )
-        self.events.put(MatingEvent(kind, agreement, result.error or "", result))
+        detail = f"HTTP {result.status} after {result.attempts} attempt(s)"
+        if result.error:
+            detail += f": {result.error}"
+        self.events.put(MatingEvent(kind, agreement, detail, result))
 
     def close(self, timeout_s: float = 2.0) -> None:
         """Stop rounds and uploads, close the socket."""
