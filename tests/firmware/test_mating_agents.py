@@ -1,0 +1,129 @@
+"""Two robots' mating agents over loopback UDP and a real arena server: one child."""
+
+from __future__ import annotations
+
+import logging
+import queue
+import socket
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from arena.server.runner import ArenaServer
+from firmware.config import MatingConfig, RobotConfig, TrackingConfig, config_for_body
+from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot
+from firmware.mating.handshake import HandshakeTiming
+from firmware.mating.offers import OfferClient
+from firmware.mating.transport import UdpTransport
+from genome.formats import read_genome, write_genome
+from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer
+from tests.arena.server_fixtures import keyed_config
+
+
+def free_udp_ports(n: int) -> list[int]:
+    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
+    for s in sockets:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in sockets]
+    for s in sockets:
+        s.close()
+    return ports
+
+
+def robot_config(tmp: Path, zoo: str, marker: int, port: int, peer: int, url: str) -> RobotConfig:
+    genome_path = tmp / f"{zoo}.json"
+    write_genome(read_genome(zoo), genome_path)
+    config = config_for_body(read_genome(zoo).body, zoo, marker, arena_key=ARENA_KEY)
+    mating = MatingConfig(port=port, peers=(f"127.0.0.1:{peer}",), genome=genome_path)
+    return config.replace(mating=mating, tracking=TrackingConfig(url=url))
+
+
+def wait_for(agent: MatingAgent, kind: str, timeout_s: float) -> list[MatingEvent]:
+    events: list[MatingEvent] = []
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            events.append(agent.events.get(timeout=0.05))
+        except queue.Empty:
+            continue
+        if events[-1].kind == kind:
+            return events
+    raise AssertionError(f"no {kind!r} event within {timeout_s} s: {events}")
+
+
+def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) -> None:
+    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server.serve_in_thread()
+    url = f"http://127.0.0.1:{server.port}"
+    ports = free_udp_ports(2)
+    logger = logging.getLogger("test")
+    agents = []
+    try:
+        for (zoo, marker), port, peer in zip(
+            (("spider9", 3), ("gecko7", 5)), ports, reversed(ports), strict=True
+        ):
+            config = robot_config(tmp_path, zoo, marker, port, peer, url)
+            transport = UdpTransport(
+                ARENA_KEY,
+                ("127.0.0.1", port),
+                [("127.0.0.1", peer)],
+                drop_probability=0.3,
+                rng=np.random.default_rng(marker),
+            )
+            genome = read_genome(zoo)
+            agents.append(
+                MatingAgent(
+                    config, genome, logger, transport, timing=HandshakeTiming(), seed=marker
+                )
+            )
+        for agent in agents:
+            assert agent.begin_round(Snapshot(fitness=1.0))
+            assert not agent.begin_round(Snapshot())  # one round at a time
+        results = [wait_for(agent, "uploaded", 20.0) for agent in agents]
+        agreements = [events[0].agreement for events in results]
+        assert agreements[0] is not None and agreements[1] is not None
+        assert agreements[0].pair == agreements[1].pair
+        assert {agreements[0].partner, agreements[1].partner} == {3, 5}
+        answers = [events[-1].upload.answer for events in results if events[-1].upload]
+        assert sorted(a["status"] for a in answers)[0] in ("born", "no_child")
+        assert {a["duplicate"] for a in answers} == {False}
+    finally:
+        for agent in agents:
+            agent.close()
+        server.close()
+
+
+def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        http_port = probe.getsockname()[1]
+    client = OfferClient(f"http://127.0.0.1:{http_port}", ARENA_KEY, timeout_s=1.0)
+    results = []
+    upload = threading.Thread(
+        target=lambda: results.append(
+            client.upload(offer(3, 5, genome_json("spider9")), deadline_s=20.0)
+        )
+    )
+    upload.start()
+    time.sleep(1.0)  # a few attempts fail: nobody listens
+    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY, port=http_port))
+    server.serve_in_thread()
+    try:
+        upload.join(25.0)
+        assert results and results[0].acknowledged and results[0].attempts >= 2
+        assert results[0].answer["status"] == "waiting"
+    finally:
+        server.close()
+
+
+def test_a_refused_offer_is_not_retried(tmp_path: Path) -> None:
+    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server.serve_in_thread()
+    try:
+        client = OfferClient(f"http://127.0.0.1:{server.port}", "wrong-key")
+        result = client.upload(offer(3, 5, genome_json("spider9")), deadline_s=10.0)
+        assert not result.acknowledged and result.status == 403 and result.attempts == 1
+    finally:
+        server.close()
