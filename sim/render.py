@@ -19,6 +19,7 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
+from arena.vision.calibration import Calibration, FloorFrame
 from arena.vision.markers import DEFAULT_DICTIONARY, marker_dictionary, marker_modules
 from sim.robot import SimRobot
 from sim.world import ARENA_SIZE_M, World
@@ -59,6 +60,17 @@ class Pinhole:
         x = (u - (self.width - 1) / 2) * depth / self.focal_px + self.position[0]
         y = -(v - (self.height - 1) / 2) * depth / self.focal_px + self.position[1]
         return x, y
+
+
+def exact_calibration(camera: Pinhole, dictionary: str = DEFAULT_DICTIONARY) -> Calibration:
+    """What a perfect arena calibration of this camera gives (no lens distortion to undo)."""
+    depth = camera.position[2]
+    scale = depth / camera.focal_px
+    cu, cv = (camera.width - 1) / 2, (camera.height - 1) / 2
+    x0, y0 = camera.position[0], camera.position[1]
+    homography = ((scale, 0.0, x0 - cu * scale), (0.0, -scale, y0 + cv * scale), (0.0, 0.0, 1.0))
+    floor = FloorFrame(homography, depth, (x0, y0), "simulated camera", MARKER_SIZE_M, (), 0.0, 0.0)
+    return Calibration((camera.width, camera.height), dictionary, None, floor)
 
 
 def overhead_camera(world: World, width: int = 1280, height: int = 960) -> Pinhole:

@@ -1,0 +1,90 @@
+"""`python -m sim`: learn lines, run with a video, URDF, bench, errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sim.cli import main
+
+
+def test_learn_json_prints_one_line_per_evaluation(capsys: pytest.CaptureFixture[str]) -> None:
+    status = main(
+        [
+            "learn",
+            "spider9",
+            "--algorithm",
+            "B",
+            "--evaluations",
+            "3",
+            "--eval-seconds",
+            "2",
+            "--seed",
+            "4",
+            "--json",
+        ]
+    )
+    assert status == 0
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [line["evaluation"] for line in lines] == [0, 1, 2]
+    for line in lines:
+        assert {"evaluation", "fitness", "speed", "best_speed"} <= set(line)
+        assert line["speed"] >= 0 and line["fitness"] > 0
+    assert lines[-1]["best_speed"] == max(line["speed"] for line in lines)
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_run_writes_a_video(
+    suffix: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    video = tmp_path / f"gait{suffix}"
+    status = main(
+        ["run", "snake5", "--brain", "spline", "--seconds", "1", "--video", str(video), "--json"]
+    )
+    assert status == 0
+    result = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert result["firmware"] is True and result["upright"] is True
+    assert video.stat().st_size > 1000
+    if suffix == ".gif":
+        from PIL import Image
+
+        with Image.open(video) as gif:
+            assert getattr(gif, "n_frames", 1) == 26  # one at t = 0, then 25 per second
+    else:
+        import cv2
+
+        capture = cv2.VideoCapture(str(video))
+        assert capture.get(cv2.CAP_PROP_FRAME_COUNT) == 26
+        capture.release()
+
+
+def test_run_direct_with_a_cpg(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "gecko7", "--brain", "cpg", "--seconds", "2", "--direct", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["firmware"] is False and result["distance_m"] >= 0
+
+
+def test_urdf_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "spider.urdf"
+    assert main(["urdf", "spider9", "-o", str(out)]) == 0
+    assert out.read_text().startswith("<?xml")
+
+
+def test_bench_json_last_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--json", "--seconds", "1", "--crowd-seconds", "0.2"]) == 0
+    result = json.loads(capsys.readouterr().out.splitlines()[-1])
+    for key in ("rtf_firmware", "rtf_direct", "rtf_30_robots", "memory_per_robot_mb"):
+        assert result[key] > 0
+
+
+def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "no-such-robot"]) == 1
+    assert "no zoo robot of that name" in capsys.readouterr().err
+    bad = tmp_path / "bad.txt"
+    bad.write_text("0 CoreComponent Core 0\n\t7 ActiveHinge H 0\n")
+    assert main(["urdf", str(bad), "-o", str(tmp_path / "x.urdf")]) == 1
+    assert f"{bad}:2:" in capsys.readouterr().err
+    assert main(["run", "spider9", "--video", str(tmp_path / "v.avi"), "--seconds", "1"]) == 1
+    assert "video must end in" in capsys.readouterr().err
