@@ -25,6 +25,7 @@ from firmware.hal import mpu6050 as mpu
 from firmware.hal import pca9685 as pca
 from firmware.hal.buses import PIGPIO_OUTPUT
 from firmware.hal.i2c_retry import EREMOTEIO
+from firmware.hal.light import PCF8591_AUTO_INCREMENT, PCF8591_CHANNEL_MASK
 from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
 from firmware.hal.mock_smbus import EmulatedChip
 from firmware.hal.pins import PCA9685_ADDRESS, RgbPins
@@ -110,6 +111,28 @@ class TwinMPU6050(MockMPU6050):
             mpu.GyroRange((gyro_config >> mpu.FS_SEL_SHIFT) & 3),
             self.chip,
         )
+
+    def i2c_read(self, length: int, now: float) -> list[int]:
+        """The driver's 14-byte burst from ACCEL_XOUT_H straight from the latch."""
+        if self._pointer == mpu.ACCEL_XOUT_H and length == mpu.SAMPLE_BYTES:
+            self._latch()
+            self._pointer = (self._pointer + length) & 0xFF
+            return list(self._latched)
+        return super().i2c_read(length, now)
+
+
+class TwinPCF8591(MockPCF8591):
+    """The firmware's PCF8591 emulation without noise draws (the twin's light is exact)."""
+
+    def i2c_read(self, length: int, now: float) -> list[int]:
+        """Each byte sent is the previous conversion; a new one is made as it goes out."""
+        if self.voltage_noise_std > 0.0 or self.control & PCF8591_AUTO_INCREMENT:
+            return super().i2c_read(length, now)
+        out = []
+        for _ in range(length):
+            out.append(self._previous)
+            self._previous = self.code_of(self.voltages[self.control & PCF8591_CHANNEL_MASK])
+        return out
 
 
 class TwinPCA9685(MockPCA9685):
@@ -207,7 +230,7 @@ class TwinChips:
         self.pca: TwinPCA9685 | None = None
         self.imu: TwinMPU6050 | None = None
         self.bh1750: MockBH1750 | None = None
-        self.pcf8591: MockPCF8591 | None = None
+        self.pcf8591: TwinPCF8591 | None = None
         chips: list[EmulatedChip] = []
         if hw.servo_backend == "pca9685":
             self.pca = TwinPCA9685(hw.pca9685_address)
@@ -219,7 +242,7 @@ class TwinChips:
             self.bh1750 = MockBH1750(hw.light_address, rng=rng)
             chips.append(self.bh1750)
         elif hw.light == "pcf8591":
-            self.pcf8591 = MockPCF8591(hw.light_address, reference_v=PCF8591_REFERENCE_V, rng=rng)
+            self.pcf8591 = TwinPCF8591(hw.light_address, reference_v=PCF8591_REFERENCE_V)
             chips.append(self.pcf8591)
         self.chip_list = chips
         self._channels = [s.calibration.channel for s in hw.servos]
