@@ -1,0 +1,81 @@
+"""Two `firmware run --mock` processes become fertile, agree, upload; the arena makes a child."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from arena.server.runner import ArenaServer
+from firmware.config import MatingConfig, PathsConfig, TrackingConfig, config_for_body, write_config
+from genome.formats import read_genome, write_genome
+from tests.arena.mating_helpers import ARENA_KEY
+from tests.arena.server_fixtures import keyed_config
+from tests.firmware.test_mating_agents import free_udp_ports
+
+
+RUN = (sys.executable, "-m", "firmware", "run", "--mock", "--duration", "12")
+
+
+def events(log: Path) -> list[dict[str, Any]]:
+    if not log.exists():
+        return []
+    return [json.loads(line) for line in log.read_text().splitlines() if line.startswith("{")]
+
+
+def test_two_firmware_processes_mate_through_the_arena(tmp_path: Path) -> None:
+    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server.serve_in_thread()
+    ports = free_udp_ports(2)
+    processes = []
+    logs = []
+    try:
+        for (zoo, marker), port, peer in zip(
+            (("spider9", 3), ("gecko7", 5)), ports, reversed(ports), strict=True
+        ):
+            folder = tmp_path / zoo
+            folder.mkdir()
+            genome = read_genome(zoo)
+            write_genome(genome, folder / "genome.json")
+            config = config_for_body(genome.body, zoo, marker, arena_key=ARENA_KEY)
+            config = config.replace(
+                light_threshold=0.0,  # fertile from the start
+                tracking=TrackingConfig(url=f"http://127.0.0.1:{server.port}", retries=0),
+                mating=MatingConfig(
+                    port=port, peers=(f"127.0.0.1:{peer}",), genome=folder / "genome.json"
+                ),
+                paths=PathsConfig(folder / "cp.json", folder / "log.jsonl", folder / "hb"),
+            )
+            write_config(config, folder / "robot.toml")
+            logs.append(folder / "log.jsonl")
+            processes.append(
+                subprocess.Popen(
+                    [*RUN, "--config", str(folder / "robot.toml")],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
+        deadline = time.monotonic() + 12.0
+        while time.monotonic() < deadline:
+            if all(any(e["event"] == "mating_uploaded" for e in events(log)) for log in logs):
+                break
+            time.sleep(0.2)
+        for log in logs:
+            kinds = [e["event"] for e in events(log)]
+            assert "mating_agreed" in kinds and "mating_uploaded" in kinds, kinds
+            states = [e["state"] for e in events(log) if e["event"] == "life_state"]
+            assert states[-1] == "cooldown" and "fertile" in states
+        pairs = {e["pair"] for log in logs for e in events(log) if e["event"] == "mating_uploaded"}
+        assert len(pairs) == 1
+        assert server.service.mating is not None
+        result = server.service.mating.store.mating(pairs.pop())
+        assert result is not None and (result.parent_a, result.parent_b) == (3, 5)
+    finally:
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.wait(10)
+        server.close()
