@@ -16,7 +16,6 @@ from tests.arena.mating_helpers import ARENA_KEY
 from tests.arena.server_fixtures import keyed_config
 from tests.firmware.test_mating_agents import free_udp_ports
 
-
 RUN = (sys.executable, "-m", "firmware", "run", "--mock", "--duration", "12")
 
 
