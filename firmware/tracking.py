@@ -77,14 +77,20 @@ class TrackingClient:
         self.last_error: str | None = None
 
     def _url(self, action: str) -> str:
+        if action.startswith("/"):
+            return f"{self.base}{action}"
         return f"{self.base}/api/tracking/{self.marker_id}/{action}"
 
-    def _request(self, method: str, action: str) -> tuple[int, Any] | None:
-        """(status, JSON body or None) of the first answer, retrying network errors and 5xx."""
+    def _request(
+        self, method: str, action: str, body: dict[str, Any] | None = None
+    ) -> tuple[int, Any] | None:
+        """(status, JSON body or None) of the first answer, retrying network errors and 5xx.
+
+        `action` is a tracking action of this marker ("start") or an absolute API path."""
         headers = {"Accept": "application/json"}
         if self.arena_key:
             headers[ARENA_KEY_HEADER] = self.arena_key
-        data = b"{}" if method == "POST" else None
+        data = json.dumps(body or {}).encode() if method == "POST" else None
         if data is not None:
             headers["Content-Type"] = "application/json"
         wait = RETRY_BACKOFF_S
@@ -118,6 +124,11 @@ class TrackingClient:
     def start_window(self) -> bool:
         """Restart this robot's evaluation window on the server; False if it did not answer."""
         answer = self._request("POST", "start")
+        return answer is not None and 200 <= answer[0] < 300
+
+    def report_state(self, state: str) -> bool:
+        """Tell the arena this robot's life state (shown on the dashboard); False on failure."""
+        answer = self._request("POST", f"/api/robots/{self.marker_id}/state", {"state": state})
         return answer is not None and 200 <= answer[0] < 300
 
     def fetch_measurement(self) -> WindowMeasurement | None:

@@ -7,6 +7,7 @@ import threading
 from typing import Any
 
 import waitress
+from waitress import wasyncore
 
 from arena.server.app import create_app
 from arena.server.config import ServerConfig
@@ -69,6 +70,7 @@ class ArenaServer:
     def serve_in_thread(self) -> threading.Thread:
         """Serve in a daemon thread (for the twin, tests and benchmarks); close() stops it."""
         thread = threading.Thread(target=self.serve_forever, name="arena-http", daemon=True)
+        self._thread = thread
         thread.start()
         return thread
 
@@ -79,6 +81,12 @@ class ArenaServer:
         if self.legacy is not None:
             self.legacy.stop()
         http = getattr(self, "http", None)
-        if http is not None:
+        thread = getattr(self, "_thread", None)
+        if http is not None and thread is not None and thread.is_alive():
+            # Close waitress's sockets from inside its own loop (closing them from here makes
+            # its select() fail on a dead descriptor); the loop ends when its map is empty.
+            http.trigger.pull_trigger(lambda: wasyncore.close_all(http._map))
+            thread.join(5.0)
+        elif http is not None:
             http.close()
         self.service.close()

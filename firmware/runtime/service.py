@@ -76,8 +76,9 @@ class RunOptions:
 
 @dataclass
 class _Job:
-    kind: str  # "start", "fetch", "save"
+    kind: str  # "start", "fetch", "save", "state"
     index: int = 0
+    state: str = ""
     window: WindowEnd | None = None
     checkpoint: Checkpoint | None = None
 
@@ -132,6 +133,15 @@ class TrackingWorker:
                     "tracking_start_failed",
                     logging.WARNING,
                     index=job.index,
+                    error=self.client.last_error,
+                )
+        elif job.kind == "state" and self.client is not None:
+            if not self.client.report_state(job.state):
+                log_event(
+                    self.logger,
+                    "state_report_failed",
+                    logging.WARNING,
+                    state=job.state,
                     error=self.client.last_error,
                 )
         elif job.kind == "fetch" and job.window is not None:
@@ -331,6 +341,7 @@ class FirmwareRun:
                 if core.life.state.value != life_state[0]:
                     life_state[0] = core.life.state.value
                     log_event(logger, "life_state", state=life_state[0], t=round(t, 3))
+                    worker.jobs.put(_Job("state", state=life_state[0]))
                 hardware.servos.command(out.targets_rad, period)
                 hardware.show(out.led)
                 if out.window_started is not None:

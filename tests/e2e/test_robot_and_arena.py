@@ -1,0 +1,42 @@
+"""The robot's tracking client against the real arena server: the contract between the two."""
+
+from __future__ import annotations
+
+import json
+import urllib.request
+from pathlib import Path
+
+from arena.fix import Fix
+from arena.server.runner import ArenaServer
+from firmware.tracking import TrackingClient
+from tests.arena.server_fixtures import keyed_config
+
+
+def robots_of(port: int) -> dict[int, dict[str, object]]:
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/robots", timeout=5) as response:
+        return {r["marker"]: r for r in json.load(response)["robots"]}
+
+
+def test_a_robot_reports_its_life_state_and_reads_its_fitness(tmp_path: Path) -> None:
+    server = ArenaServer(keyed_config(tmp_path / "data"))
+    server.serve_in_thread()
+    try:
+        tracker = server.service.tracker
+        client = TrackingClient(f"http://127.0.0.1:{server.port}", 3, "robot3-secret")
+        tracker.ingest([Fix(3, 1.0, 1.0, 0.0, 10.0)])
+        assert client.start_window()
+        assert client.report_state("fertile")
+        assert robots_of(server.port)[3]["state"] == "fertile"
+        # The robot walks 0.3 m along +x in 10 s.
+        tracker.ingest([Fix(3, 1.0 + 0.01 * k, 1.0, 0.0, 10.0 + k / 3) for k in range(31)])
+        measurement = client.fetch_measurement()
+        assert measurement is not None
+        assert abs(measurement.displacement_m - 0.3) < 0.02
+        assert abs(measurement.duration_s - 10.0) < 0.1
+        # A wrong state or a wrong key is refused, not crashed on.
+        assert not client.report_state("sleeping")
+        assert not TrackingClient(f"http://127.0.0.1:{server.port}", 3, "wrong").report_state(
+            "mating"
+        )
+    finally:
+        server.close()
