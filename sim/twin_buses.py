@@ -136,10 +136,10 @@ class TwinPCF8591(MockPCF8591):
 
 
 class TwinPCA9685(MockPCA9685):
-    """The firmware's PCA9685 emulation with a fast path for one channel's 4-byte write.
+    """The firmware's PCA9685 emulation, tracking which channels changed since the last decode.
 
-    Which channels changed since the last decode is tracked, so reading the pulses back each
-    tick costs nothing for servos that hold.
+    Reading the pulses back each tick then costs nothing for servos that hold; a block write
+    over several channels (the driver's auto-increment path) marks all of them.
     """
 
     def __init__(self, address: int = PCA9685_ADDRESS) -> None:
@@ -147,22 +147,13 @@ class TwinPCA9685(MockPCA9685):
         self.changed: set[int] | None = None  # None: every channel may have changed
 
     def i2c_write(self, data: Sequence[int], now: float) -> None:
-        """Channel block writes go straight to the registers; the rest as the datasheet says."""
-        register = data[0]
-        offset = register - pca.LED0_ON_L
-        if (
-            len(data) == 5
-            and 0 <= offset < 4 * pca.CHANNELS
-            and offset % 4 == 0
-            and self.registers[pca.MODE1] & pca.MODE1_AI
-        ):
-            self.registers[register : register + 4] = data[1:]
-            self._pointer = (register + 4) & 0xFF
-            if self.changed is not None:
-                self.changed.add(offset // 4)
-            return
+        """Write as the chip does; note the channels an LEDn write touched."""
+        span = self.led_span(data)
         super().i2c_write(data, now)
-        self.changed = None
+        if span is None:
+            self.changed = None
+        elif self.changed is not None:
+            self.changed.update(span)
 
 
 class TwinSMBus:
@@ -247,6 +238,8 @@ class TwinChips:
         self.chip_list = chips
         self._channels = [s.calibration.channel for s in hw.servos]
         self._calibrations = hw.calibrations
+        # Per servo: its channel's four LEDn register bytes -> the angle they command.
+        self._decoded: list[dict[tuple[int, ...], float | None]] = [{} for _ in self._channels]
         self._previous_velocity: FloatArray | None = None
         self._rng = rng
         self._noise = imu_noise
@@ -288,19 +281,28 @@ class TwinChips:
     def servo_targets(self, pi: TwinPi) -> list[float | None]:
         """Each servo's commanded angle (rad) from the pulses it receives; None when limp."""
         chip = self.pca
-        changed = None if chip is None else chip.changed
-        for i, (channel, calibration) in enumerate(
-            zip(self._channels, self._calibrations, strict=True)
-        ):
-            if changed is not None and channel not in changed:
-                continue
-            pulse: float | None
-            if chip is not None:
-                pulse = chip.pulse_us(channel)
-            else:
+        if chip is None:
+            for i, (channel, calibration) in enumerate(
+                zip(self._channels, self._calibrations, strict=True)
+            ):
                 width = pi.pulse_us(channel)
-                pulse = float(width) if width else None
-            self._targets[i] = None if pulse is None else calibration.angle_rad(pulse)
-        if chip is not None:
-            chip.changed = set()
+                self._targets[i] = calibration.angle_rad(float(width)) if width else None
+            return list(self._targets)
+        changed = chip.changed
+        if changed is None:
+            # A write outside the LEDn registers (MODE1, PRE_SCALE...) may change every
+            # channel's decoding: forget the remembered angles.
+            self._decoded = [{} for _ in self._channels]
+        if changed is None or not changed.isdisjoint(self._channels):
+            registers = chip.registers
+            for i, (channel, calibration, decoded) in enumerate(
+                zip(self._channels, self._calibrations, self._decoded, strict=True)
+            ):
+                base = pca.LED0_ON_L + 4 * channel
+                key = tuple(registers[base : base + 4])
+                if key not in decoded:
+                    pulse = chip.pulse_us(channel)
+                    decoded[key] = None if pulse is None else calibration.angle_rad(pulse)
+                self._targets[i] = decoded[key]
+        chip.changed = set()
         return list(self._targets)

@@ -356,9 +356,23 @@ class MockPCA9685:
         else:
             self.registers[register] = value
 
+    def led_span(self, data: Sequence[int]) -> range | None:
+        """The channels a write sets when it is an auto-increment write within LEDn registers."""
+        offset = data[0] - pca.LED0_ON_L
+        end = offset + len(data) - 1
+        if offset < 0 or end > 4 * pca.CHANNELS or not self.registers[pca.MODE1] & pca.MODE1_AI:
+            return None
+        return range(offset // 4, (end + 3) // 4)
+
     def i2c_write(self, data: Sequence[int], now: float) -> None:
         """Set the pointer, then write; the pointer advances only with MODE1.AI set."""
-        self._pointer = data[0]
+        register = data[0]
+        if self.led_span(data) is not None:
+            # Plain registers, so one slice is the same as writing byte by byte.
+            self.registers[register : register + len(data) - 1] = data[1:]
+            self._pointer = (register + len(data) - 1) & 0xFF
+            return
+        self._pointer = register
         for value in data[1:]:
             self._write_register(self._pointer, value, now)
             if self.registers[pca.MODE1] & pca.MODE1_AI:

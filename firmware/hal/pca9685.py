@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+
+import numpy as np
 
 from firmware.hal.buses import DeviceError, SMBusLike
 from firmware.hal.pins import PCA9685_ADDRESS
@@ -28,6 +30,10 @@ LED_FULL = 0x10
 
 CHANNELS = 16
 STEPS = 4096
+LED_REGISTERS_END = LED0_ON_L + 4 * CHANNELS  # one past LED15_OFF_H
+# SMBus block writes carry at most 32 data bytes (smbus2's I2C_SMBUS_BLOCK_MAX): 8 channels.
+BLOCK_MAX_BYTES = 32
+BLOCK_MAX_CHANNELS = BLOCK_MAX_BYTES // 4
 OSCILLATOR_HZ = 25e6
 PRESCALE_MIN = 3
 PRESCALE_MAX = 255
@@ -48,6 +54,15 @@ def prescale_for(frequency_hz: float, oscillator_hz: float = OSCILLATOR_HZ) -> i
 def period_s(prescale: int, oscillator_hz: float = OSCILLATOR_HZ) -> float:
     """The PWM period that a PRE_SCALE value gives."""
     return STEPS * (prescale + 1) / oscillator_hz
+
+
+def stagger_on(channel: int) -> int:
+    """The ON count of a channel: rising edges 1/16 of the period apart."""
+    return channel * STEPS // CHANNELS
+
+
+_STAGGER_ON = tuple(stagger_on(channel) for channel in range(CHANNELS))
+_FULL_OFF_BYTES = (0, 0, 0, LED_FULL)
 
 
 def channel_register(channel: int) -> int:
@@ -115,6 +130,12 @@ class PCA9685:
         counts = round(pulse_us * 1e-6 / self.period_s * STEPS)
         return min(max(counts, 0), STEPS - 1)
 
+    def pulse_counts_of(self, pulses_us: Sequence[float]) -> list[int]:
+        """`pulse_counts` of several pulse widths (the same arithmetic, elementwise)."""
+        raw = np.rint(np.asarray(pulses_us, dtype=float) * 1e-6 / self.period_s * STEPS)
+        counts: list[int] = np.minimum(np.maximum(raw, 0.0), STEPS - 1).astype(np.int64).tolist()
+        return counts
+
     def set_pwm(self, channel: int, on: int, off: int) -> None:
         """Write a channel's ON and OFF counts (0..4095) in one block write."""
         register = channel_register(channel)
@@ -123,8 +144,34 @@ class PCA9685:
 
     def set_pulse_us(self, channel: int, pulse_us: float) -> None:
         """Send pulses of `pulse_us` on a channel (rising edge staggered per channel)."""
-        on = channel * STEPS // CHANNELS
+        on = stagger_on(channel)
         self.set_pwm(channel, on, (on + self.pulse_counts(pulse_us)) % STEPS)
+
+    def set_channels(self, first_channel: int, counts: Sequence[int | None]) -> None:
+        """Set consecutive channels (counts high per period, None = full off) in ONE write.
+
+        An auto-increment block write from the first channel's ON_L: the bytes are the ones
+        `set_pwm`/`set_full_off` would write channel by channel, and with MODE2.OCH clear the
+        chip switches all of them at the transaction's STOP. At most BLOCK_MAX_CHANNELS.
+        """
+        if not 1 <= len(counts) <= BLOCK_MAX_CHANNELS:
+            raise ValueError(
+                f"PCA9685.set_channels: {len(counts)} channels, expected 1..{BLOCK_MAX_CHANNELS}"
+            )
+        if not 0 <= first_channel <= CHANNELS - len(counts):
+            raise ValueError(
+                f"PCA9685.set_channels: channels {first_channel}.."
+                f"{first_channel + len(counts) - 1} are not within 0..{CHANNELS - 1}"
+            )
+        data: list[int] = []
+        for channel, count in enumerate(counts, first_channel):
+            if count is None:
+                data += _FULL_OFF_BYTES
+            else:
+                on = _STAGGER_ON[channel]
+                off = (on + count) % STEPS
+                data += (on & 0xFF, (on >> 8) & 0x0F, off & 0xFF, (off >> 8) & 0x0F)
+        self.bus.write_i2c_block_data(self.address, LED0_ON_L + 4 * first_channel, data)
 
     def set_full_off(self, channel: int) -> None:
         """Stop a channel's pulses (the output stays low: the servo goes limp)."""

@@ -10,7 +10,11 @@ drive a servo past its end points.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
 
 from genome.parts import MG90S
 
@@ -99,3 +103,45 @@ class ServoCalibration:
     def _hinge_angle(self, servo_angle_rad: float) -> float:
         turned = servo_angle_rad - self.trim_rad
         return -turned if self.inverted else turned
+
+
+class CalibrationTable:
+    """Several servos' calibrations as arrays, to compute all their pulse widths at once.
+
+    Each element goes through exactly the arithmetic of ServoCalibration (same operations in
+    the same order, in float64), so the results are bit-for-bit the scalar ones, including the
+    clamp into each servo's safe pulse range.
+    """
+
+    def __init__(self, calibrations: Sequence[ServoCalibration]) -> None:
+        self.calibrations = tuple(calibrations)
+        cals = self.calibrations
+        self.channels = np.array([c.channel for c in cals], dtype=np.intp)
+        self._sign = np.array([-1.0 if c.inverted else 1.0 for c in cals])
+        self._trim = np.array([c.trim_rad for c in cals])
+        self._range = np.array([c.range_rad for c in cals])
+        self._neg_range = -self._range
+        self._minus = np.array([c.pulse_at_minus_us for c in cals])
+        self._zero = np.array([c.pulse_at_zero_us for c in cals])
+        self._plus = np.array([c.pulse_at_plus_us for c in cals])
+        self._plus_span = self._plus - self._zero
+        self._minus_span = self._zero - self._minus
+        limits = [c.angle_limits_rad for c in cals]
+        self.angle_low = np.array([low for low, _ in limits])
+        self.angle_high = np.array([high for _, high in limits])
+
+    def __len__(self) -> int:
+        return len(self.calibrations)
+
+    def pulses_us(self, angles_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Each servo's pulse width (us) for its hinge angle, inside its safe pulse range."""
+        if not np.isfinite(angles_rad).all():
+            raise ValueError(f"servo angles {angles_rad.tolist()} are not all finite")
+        # np.minimum(np.maximum(...)) is np.clip without its Python-level overhead.
+        servo = np.minimum(
+            np.maximum(self._sign * angles_rad + self._trim, self._neg_range), self._range
+        )
+        span = np.where(servo >= 0.0, self._plus_span, self._minus_span)
+        pulse: NDArray[np.float64] = self._zero + span * (servo / self._range)
+        np.minimum(np.maximum(pulse, self._minus, out=pulse), self._plus, out=pulse)
+        return pulse

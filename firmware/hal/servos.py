@@ -13,6 +13,7 @@ import math
 import signal
 import time
 from collections.abc import Callable, Sequence
+from functools import partial
 from types import FrameType
 from typing import Protocol
 
@@ -21,10 +22,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from firmware.hal.buses import PigpioLike
 from firmware.hal.i2c_retry import DEFAULT_RETRY, RetryPolicy, with_retries
+from firmware.hal.pca9685 import BLOCK_MAX_CHANNELS, PCA9685, channel_register
 from firmware.hal.pca9685 import CHANNELS as PCA9685_CHANNELS
-from firmware.hal.pca9685 import PCA9685
 from firmware.hal.pins import SERVO_GPIOS_2016
-from firmware.hal.servo_calibration import SERVO_FREQUENCY_HZ, ServoCalibration
+from firmware.hal.servo_calibration import (
+    SERVO_FREQUENCY_HZ,
+    CalibrationTable,
+    ServoCalibration,
+)
 from genome.parts import MG90S
 
 DEFAULT_RAMP_TIME_S = 2.0
@@ -45,6 +50,10 @@ class ServoBackend(Protocol):
 
     def set_off(self, channel: int) -> None:
         """Stop a channel's pulses (the servo goes limp)."""
+        ...
+
+    def set_pulses_us(self, channels: Sequence[int], pulses_us: Sequence[int]) -> None:
+        """`set_pulse_us` for several channels at once (what ServoBank calls each tick)."""
         ...
 
 
@@ -70,13 +79,26 @@ class PigpioServos:
         """Stop the channel's pulses (pulse width 0)."""
         self.pi.set_servo_pulsewidth(self.gpios[channel], 0)
 
+    def set_pulses_us(self, channels: Sequence[int], pulses_us: Sequence[int]) -> None:
+        """Send each channel its pulse width (pigpio takes one GPIO per call)."""
+        set_width, gpios = self.pi.set_servo_pulsewidth, self.gpios
+        for channel, pulse in zip(channels, pulses_us, strict=True):
+            set_width(gpios[channel], pulse)
+
+
+_UNKNOWN = -1  # what PCA9685Servos knows of a channel: not written, or the write failed
+_OFF = -2  # full off; otherwise the counts written
+
 
 class PCA9685Servos:
     """Servo pulses from a PCA9685 (set up already); failed writes are retried, then skipped.
 
-    A write that still fails leaves the channel on its previous pulse (the chip keeps
-    sending it) and is counted in `write_failures`; the next command writes it again.
+    A write that still fails leaves its channels on their previous pulses (the chip keeps
+    sending them) and is counted in `write_failures`; the next command writes them again.
     Unchanged channels are not rewritten, which keeps the bus quiet while servos hold.
+    `set_pulses_us` writes each run of consecutive changed channels in one auto-increment
+    block write (at most 8 channels, the SMBus limit), so 16 moving servos cost 2
+    transactions per tick instead of 16; the bytes landing in each register are the same.
     """
 
     def __init__(
@@ -88,8 +110,8 @@ class PCA9685Servos:
         self.pca = pca
         self._policy = policy
         self._sleep = sleep
-        self._sent: dict[int, int | None] = {}  # channel -> last counts written (None = off)
-        self.write_failures = 0
+        self._sent = [_UNKNOWN] * PCA9685_CHANNELS  # per channel: counts, _OFF or _UNKNOWN
+        self.write_failures = 0  # write transactions that failed after their retries
 
     @property
     def channel_count(self) -> int:
@@ -98,23 +120,48 @@ class PCA9685Servos:
 
     def set_pulse_us(self, channel: int, pulse_us: int) -> None:
         """Send pulses of `pulse_us` on a channel, unless it already sends them."""
+        channel_register(channel)  # a clear error for a channel the chip lacks
         counts = self.pca.pulse_counts(pulse_us)
-        if channel in self._sent and self._sent[channel] == counts:
+        if self._sent[channel] == counts:
             return
-        self._write(channel, counts, lambda: self.pca.set_pulse_us(channel, pulse_us))
+        self._write([channel], [counts], lambda: self.pca.set_pulse_us(channel, pulse_us))
 
     def set_off(self, channel: int) -> None:
         """Switch a channel fully off."""
-        self._write(channel, None, lambda: self.pca.set_full_off(channel))
+        channel_register(channel)
+        self._write([channel], [_OFF], lambda: self.pca.set_full_off(channel))
 
-    def _write(self, channel: int, counts: int | None, write: Callable[[], None]) -> None:
+    def set_pulses_us(self, channels: Sequence[int], pulses_us: Sequence[int]) -> None:
+        """Send several channels' pulses; changed channels go out in block writes."""
+        if channels and not (min(channels) >= 0 and max(channels) < PCA9685_CHANNELS):
+            raise ValueError(f"PCA9685 channels {list(channels)} are not all within 0..15")
+        sent = self._sent
+        counts = self.pca.pulse_counts_of(pulses_us)
+        changed = [(ch, c) for ch, c in zip(channels, counts, strict=True) if sent[ch] != c]
+        changed.sort()
+        start = 0
+        for i in range(1, len(changed) + 1):
+            if (
+                i == len(changed)
+                or changed[i][0] != changed[i - 1][0] + 1
+                or i - start == BLOCK_MAX_CHANNELS
+            ):
+                run = changed[start:i]
+                values = [c for _, c in run]
+                write = partial(self.pca.set_channels, run[0][0], values)
+                self._write([ch for ch, _ in run], values, write)
+                start = i
+
+    def _write(self, channels: list[int], counts: list[int], write: Callable[[], None]) -> None:
         try:
             with_retries(write, self._policy, self._sleep)
         except OSError:
             self.write_failures += 1
-            self._sent.pop(channel, None)
+            for channel in channels:
+                self._sent[channel] = _UNKNOWN
             return
-        self._sent[channel] = counts
+        for channel, count in zip(channels, counts, strict=True):
+            self._sent[channel] = count
 
 
 class ServoBank:
@@ -154,10 +201,15 @@ class ServoBank:
         self.ramp_time_s = ramp_time_s
         self.enable_interval_s = enable_interval_s
         self._sleep = sleep
-        self._limits = np.array([c.angle_limits_rad for c in self.calibrations]).reshape(-1, 2)
+        self._table = CalibrationTable(self.calibrations)
+        self._low, self._high = self._table.angle_low, self._table.angle_high
+        self._limits = np.stack([self._low, self._high], axis=1)
+        self._channels = self._table.channels.tolist()
+        self._full_speed = np.full(self.servo_count, max_speed_rad_s)
         start = np.zeros(len(self.calibrations)) if start_angles is None else start_angles
         self._positions = self._checked(start, "start_angles")
         self._relaxed = True
+        self._ramped = False  # every servo enabled and at full speed since the last start
         self._since_start = 0.0
 
     @property
@@ -186,20 +238,33 @@ class ServoBank:
 
     def command(self, targets_rad: ArrayLike, dt: float) -> NDArray[np.float64]:
         """Move every servo toward its target for one tick of `dt` seconds; new positions."""
-        targets = np.clip(self._checked(targets_rad, "targets"), *self._limits.T)
+        targets = np.minimum(
+            np.maximum(self._checked(targets_rad, "targets"), self._low), self._high
+        )
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"ServoBank.command: dt must be > 0, got {dt}")
         if self._relaxed:
             self._relaxed = False
+            self._ramped = False
             self._since_start = 0.0
         self._since_start += dt
-        limits = self.speed_limits()
-        step = np.clip(targets - self._positions, -limits * dt, limits * dt)
+        if self._ramped:
+            limits = self._full_speed
+        else:
+            limits = self.speed_limits()
+            # Time only grows, so once every limit is at full speed it stays there.
+            self._ramped = bool(np.all(limits == self.max_speed_rad_s))
+        bound = limits * dt
+        step = np.minimum(np.maximum(targets - self._positions, -bound), bound)
         self._positions = self._positions + step
-        for i, calibration in enumerate(self.calibrations):
-            if limits[i] > 0.0:
-                pulse = round(calibration.pulse_us(float(self._positions[i])))
-                self.backend.set_pulse_us(calibration.channel, pulse)
+        pulses = np.rint(self._table.pulses_us(self._positions)).astype(np.int64)
+        if self._ramped:
+            self.backend.set_pulses_us(self._channels, pulses.tolist())
+        else:
+            enabled = limits > 0.0
+            self.backend.set_pulses_us(
+                self._table.channels[enabled].tolist(), pulses[enabled].tolist()
+            )
         return self.positions
 
     def relax(self) -> None:
@@ -213,7 +278,7 @@ class ServoBank:
     ) -> int:
         """Move (slew-limited, ramped if relaxed) to a pose and hold it; returns ticks taken."""
         angles = np.zeros(self.servo_count) if angles_rad is None else angles_rad
-        goal = np.clip(self._checked(angles, "park angles"), *self._limits.T)
+        goal = np.clip(self._checked(angles, "park angles"), self._low, self._high)
         span = float(np.max(self._limits[:, 1] - self._limits[:, 0], initial=0.0))
         worst_s = (
             self.ramp_time_s
@@ -233,7 +298,7 @@ class ServoBank:
             raise ValueError(
                 f"ServoBank: {name} must have {self.servo_count} values, got shape {array.shape}"
             )
-        if not np.all(np.isfinite(array)):
+        if not np.isfinite(array).all():
             raise ValueError(f"ServoBank: {name} contain non-finite values: {array.tolist()}")
         return array
 

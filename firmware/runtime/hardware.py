@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import IO
 
@@ -56,6 +56,14 @@ class RecordingBackend:
         self.out.write(f"{self.clock():.6f},{channel},0\n")
         self.rows += 1
         self.inner.set_off(channel)
+
+    def set_pulses_us(self, channels: Sequence[int], pulses_us: Sequence[int]) -> None:
+        """Record each channel's row, then send them together."""
+        now = self.clock()
+        for channel, pulse in zip(channels, pulses_us, strict=True):
+            self.out.write(f"{now:.6f},{channel},{pulse}\n")
+        self.rows += len(channels)
+        self.inner.set_pulses_us(channels, pulses_us)
 
 
 @dataclass
