@@ -97,13 +97,25 @@ class StaleGuard(Generic[T]):
 
     def read(self, transaction: Callable[[], T]) -> Reading[T]:
         """The fresh value, or the last good one marked stale when the bus keeps failing."""
-        policy = self._policy if self._failures == 0 else RetryPolicy(1, 0.0)
+        # The first attempt runs directly (no retry machinery on the good path); after a
+        # failure the remaining attempts follow the policy exactly as with_retries would.
         try:
-            value = with_retries(transaction, policy, self._sleep)
+            value = transaction()
         except OSError as error:
-            self._failures += 1
-            self.last_error = error
-            return Reading(self._last, stale=True, failures=self._failures)
+            policy = self._policy
+            if self._failures > 0 or policy.attempts == 1 or not is_retryable(error):
+                return self._stale(error)
+            self._sleep(policy.backoff_s)
+            rest = RetryPolicy(policy.attempts - 1, policy.backoff_s * 2.0)
+            try:
+                value = with_retries(transaction, rest, self._sleep)
+            except OSError as last:
+                return self._stale(last)
         self._last = value
         self._failures = 0
         return Reading(value)
+
+    def _stale(self, error: OSError) -> Reading[T]:
+        self._failures += 1
+        self.last_error = error
+        return Reading(self._last, stale=True, failures=self._failures)

@@ -185,6 +185,9 @@ class PCF8591Photocell:
                 "check wiring and the A0..A2 pins (0x48..0x4f)"
             ) from error
 
+    def _code(self) -> int:
+        return self.adc.read_code(self.channel)
+
     def level_of(self, code: int) -> float:
         """The light level of an ADC code."""
         fraction = code / PCF8591_FULL_SCALE
@@ -192,5 +195,5 @@ class PCF8591Photocell:
 
     def read(self) -> LightReading:
         """The light level; the ADC code as raw."""
-        reading = self._guard.read(lambda: self.adc.read_code(self.channel))
+        reading = self._guard.read(self._code)
         return LightReading(self.level_of(reading.value), float(reading.value), reading.stale)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import struct
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ CLKSEL_PLL_XGYRO = 0x01  # PLL with the X gyro as reference: steadier than the 8
 FS_SEL_SHIFT = 3  # full-scale bits 4:3 of GYRO_CONFIG and ACCEL_CONFIG
 
 SAMPLE_BYTES = 14
+_SAMPLE_WORDS = struct.Struct(">7h")  # seven signed 16-bit big-endian words
 RESET_WAIT_S = 0.1
 STANDARD_GRAVITY = 9.80665
 
@@ -123,31 +125,44 @@ class ImuSample:
 AT_REST = ImuSample((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)
 
 
-def _signed(high: int, low: int) -> int:
-    value = (high << 8) | low
-    return value - 0x10000 if value & 0x8000 else value
-
-
 def _bytes(value: float) -> list[int]:
     raw = min(max(round(value), -0x8000), 0x7FFF) & 0xFFFF
     return [raw >> 8, raw & 0xFF]
 
 
-def decode_sample(
-    block: Sequence[int], accel: AccelRange, gyro: GyroRange, chip: ImuChip = MPU6050_CHIP
-) -> ImuSample:
-    """SI values of the 14 bytes read from ACCEL_XOUT_H."""
+def _words(block: Sequence[int], chip: ImuChip) -> tuple[int, ...]:
     if len(block) != SAMPLE_BYTES:
         raise ValueError(f"{chip.name}: expected {SAMPLE_BYTES} bytes, got {len(block)}")
-    words = [_signed(block[i], block[i + 1]) for i in range(0, SAMPLE_BYTES, 2)]
-    per_ms2 = STANDARD_GRAVITY / accel.lsb_per_g
-    per_rad_s = math.radians(1.0) / gyro.lsb_per_dps
+    return _SAMPLE_WORDS.unpack(bytes(block))
+
+
+def _scales(accel: AccelRange, gyro: GyroRange) -> tuple[float, float]:
+    """(m/s^2, rad/s) per raw count."""
+    return STANDARD_GRAVITY / accel.lsb_per_g, math.radians(1.0) / gyro.lsb_per_dps
+
+
+def _sample(
+    words: tuple[int, ...], scales: tuple[float, float], chip: ImuChip, bias: Vec3
+) -> ImuSample:
     ax, ay, az, temp, gx, gy, gz = words
+    per_ms2, per_rad_s = scales
+    bx, by, bz = bias
     return ImuSample(
         acceleration=(ax * per_ms2, ay * per_ms2, az * per_ms2),
-        rotation_rate=(gx * per_rad_s, gy * per_rad_s, gz * per_rad_s),
+        rotation_rate=(gx * per_rad_s - bx, gy * per_rad_s - by, gz * per_rad_s - bz),
         temperature_c=temp / chip.temp_lsb_per_c + chip.temp_offset_c,
     )
+
+
+def decode_sample(
+    block: Sequence[int],
+    accel: AccelRange,
+    gyro: GyroRange,
+    chip: ImuChip = MPU6050_CHIP,
+    gyro_bias_rad_s: Vec3 = (0.0, 0.0, 0.0),
+) -> ImuSample:
+    """SI values of the 14 bytes read from ACCEL_XOUT_H (the gyro bias subtracted)."""
+    return _sample(_words(block, chip), _scales(accel, gyro), chip, gyro_bias_rad_s)
 
 
 def encode_sample(
@@ -208,6 +223,8 @@ class MPU6050:
         self._policy = policy
         self._sleep = sleep
         self._guard = StaleGuard(AT_REST, policy, sleep)
+        self._scale_key = (accel_range, gyro_range)
+        self._scale = _scales(accel_range, gyro_range)
 
     def _retried(self, transaction: Callable[[], T]) -> T:
         return with_retries(transaction, self._policy, self._sleep)
@@ -256,10 +273,11 @@ class MPU6050:
         return decode_sample(block, self.accel_range, self.gyro_range, self.chip)
 
     def _corrected(self) -> ImuSample:
-        raw = self.read_raw()
-        bx, by, bz = self.gyro_bias_rad_s
-        gx, gy, gz = raw.rotation_rate
-        return ImuSample(raw.acceleration, (gx - bx, gy - by, gz - bz), raw.temperature_c)
+        block = self.bus.read_i2c_block_data(self.address, ACCEL_XOUT_H, SAMPLE_BYTES)
+        key = (self.accel_range, self.gyro_range)
+        if key != self._scale_key:  # the ranges stay put after setup: compute them once
+            self._scale_key, self._scale = key, _scales(*key)
+        return _sample(_words(block, self.chip), self._scale, self.chip, self.gyro_bias_rad_s)
 
     def read(self) -> Reading[ImuSample]:
         """The current sample, gyro bias removed; the last good one marked stale on bus faults."""
