@@ -243,6 +243,10 @@ def build_parser() -> argparse.ArgumentParser:
     stability.add_argument("--no-zoo", action="store_true")
     stability.add_argument("--json", action="store_true")
     stability.set_defaults(func=cmd_stability)
+
+    from sim.life_cli import register as register_life
+
+    register_life(sub)
     return parser
 
 

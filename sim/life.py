@@ -1,0 +1,533 @@
+"""`python -m sim life`: the Triangle of Life end to end in the twin (the thesis' proof of concept).
+
+1. Production builds the build packs of the spider and the gecko of Listings 5.1 / 5.2; each
+   robot's firmware config is its pack's robot.toml (`firmware.config.load_config`), pointed
+   at the loopback arena (tracking URL, arena key, mating ports, state files under --out).
+2. The real arena server runs as `python -m arena serve` on loopback (sim.life_arena); the
+   twin pushes tracking fixes to it (ground truth with --fast, else overhead frames through
+   the arena's ArUco pipeline: sim.life_tracking).
+3. In the thesis habitat (3.0 x 2.2 m, walls, two red LEDs in a corner; sim.photocell for
+   what the hat's photocell reads) each robot runs its firmware unchanged on the twin's buses
+   (sim.twin.FirmwareTwin): RL PoWER (Table 5.3 preset) over splines with the robot baby's
+   fitness (1 path + 5 displacement + 2 light) measured by the arena's HTTP API through the
+   firmware's TrackingClient; the life machine turns a robot fertile at 85 % light; the
+   firmware's mating agent (stepped in simulation time: sim.life_mating) does the signed UDP
+   handshake on loopback and uploads the genome to the arena's mating server.
+4. The mating server makes the child; its build pack comes from GET /api/offspring/<id>/
+   build.zip (production, run by the arena); the child is born into the twin with the pack's
+   robot.toml and the new marker id, and learns for a while.
+Nothing is teleported: the parents start far from the LEDs and must walk there. A run that
+does not get a child within its budgets says so and fails.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from firmware.config import LearnerConfig, PathsConfig, RobotConfig, load_config
+from firmware.learning.base import Learner
+from firmware.runtime.learners import make_learner
+from firmware.runtime.logs import JsonFormatter
+from firmware.runtime.service import mating_step
+from firmware.tracking import TrackingClient
+from genome.formats import read_genome
+from genome.formats.canonical_json import parse_json, write_json
+from genome.genome import Genome
+from production.pack import PackOptions, build_pack
+from sim.life_arena import ArenaError, ArenaKeys, ArenaProcess, free_udp_ports
+from sim.life_mating import SimTimeMatingAgent
+from sim.life_tracking import CameraFeed, GroundTruthFeed
+from sim.photocell import PhotocellModel
+from sim.robot import SimRobot
+from sim.twin import FirmwareTwin
+from sim.world import ARENA_LEDS, World
+
+PARENTS = ("listing-spider", "listing-gecko")
+# Where the parents start (floor m) and which way they face (rad). Both are more than 2 m
+# from the LEDs. The spider's first gaits walk backwards (towards its core's -x), so it
+# starts with its back to the LEDs; the gecko faces them.
+FAR_STARTS = {"listing-spider": (0.9, 0.9, -2.55), "listing-gecko": (1.4, 0.45, 0.84)}
+# `--start near` (tests only): 0.9-1.0 m from the LEDs, walking still needed.
+NEAR_STARTS = {"listing-spider": (2.05, 1.55, -2.55), "listing-gecko": (2.35, 1.2, 2.1)}
+CHILD_START = (0.8, 1.1, 0.0)
+LED_CENTRE = (
+    sum(led[0] for led in ARENA_LEDS) / len(ARENA_LEDS),
+    sum(led[1] for led in ARENA_LEDS) / len(ARENA_LEDS),
+)
+FERTILE_RADIUS_M = 0.45  # where the photocell reads the 85 % threshold (the mating disc)
+
+
+@dataclass(frozen=True)
+class LifeOptions:
+    """What `sim life` was asked to do (budgets in seconds)."""
+
+    out: Path
+    seed: int = 2
+    fast: bool = False
+    budget_s: float = 480.0  # wall-clock budget of the simulated life (after set-up)
+    max_sim_s: float = 1800.0  # simulation time the parents have to become parents
+    evaluation_s: float = 20.0
+    child_s: float = 60.0  # simulation time the child learns after its birth
+    start: str = "far"
+    full_render_every: int = 0
+
+    def __post_init__(self) -> None:
+        if self.start not in ("far", "near"):
+            raise ValueError(f"start {self.start!r} is not one of far, near")
+        for name in ("budget_s", "max_sim_s", "evaluation_s", "child_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} = {value} must be > 0")
+
+
+@dataclass(frozen=True)
+class LifeEvent:
+    """One line of the timeline."""
+
+    t: float  # simulation time (s)
+    wall: float  # wall-clock seconds since the run started
+    kind: str  # built | born | evaluation | fertile | agreed | uploaded | child | ...
+    robot: str
+    detail: str
+    data: dict[str, Any] = field(default_factory=dict, hash=False)
+
+
+@dataclass(frozen=True)
+class EvaluationPoint:
+    """One finished evaluation as the robot's firmware scored it."""
+
+    robot: str
+    index: int
+    t: float
+    fitness: float | None
+    displacement_m: float
+    path_m: float
+    light: float | None
+    distance_m: float  # from the LEDs' middle at the window's end
+
+
+def distance_to_leds(x: float, y: float) -> float:
+    """Floor distance (m) from a point to the middle of the two LEDs."""
+    return math.hypot(LED_CENTRE[0] - x, LED_CENTRE[1] - y)
+
+
+def robot_logger(name: str, path: Path) -> logging.Logger:
+    """A JSON-lines logger (the firmware's format) writing to `path` only."""
+    logger = logging.getLogger(f"sim.life.{name}.{id(path)}")
+    for handler in list(logger.handlers):
+        logger.removeHandler(handler)
+        handler.close()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path, encoding="utf-8")
+    handler.setFormatter(JsonFormatter())
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+    return logger
+
+
+def life_config(
+    pack_config: RobotConfig,
+    arena_url: str,
+    arena_key: str,
+    genome_path: Path,
+    state_dir: Path,
+    port: int,
+    peers: list[int],
+    seed: int,
+    evaluation_s: float,
+) -> RobotConfig:
+    """A build pack's robot.toml pointed at the loopback arena and this run's files."""
+    mating = dataclasses.replace(
+        pack_config.mating,
+        port=port,
+        peers=tuple(f"127.0.0.1:{p}" for p in peers),
+        genome=genome_path,
+        server_url="",
+    )
+    tracking = dataclasses.replace(pack_config.tracking, url=arena_url, timeout_s=10.0, retries=2)
+    learner = LearnerConfig("rlpower", seed, dict(pack_config.learner.params))
+    paths = PathsConfig(
+        checkpoint=state_dir / "checkpoint.json",
+        log=state_dir / "firmware.log",
+        heartbeat=state_dir / "heartbeat",
+    )
+    return pack_config.replace(
+        tracking=tracking,
+        mating=mating,
+        arena_key=arena_key,
+        learner=learner,
+        paths=paths,
+        evaluation_time_s=evaluation_s,
+    )
+
+
+class TwinRobot:
+    """One robot of the run: its firmware on the twin, its tracking client and mating agent."""
+
+    def __init__(
+        self,
+        genome: Genome,
+        config: RobotConfig,
+        world: World,
+        pose: tuple[float, float, float],
+        rng: np.random.Generator,
+        born_s: float,
+        mating_seed: int,
+    ) -> None:
+        self.name = config.name
+        self.genome = genome
+        self.config = config
+        self.born_s = born_s
+        self.robot: SimRobot = world.add_robot(
+            genome.body, config.name, pose[:2], pose[2], config.marker_id
+        )
+        self.learner: Learner | None = make_learner(config)
+        self.twin = FirmwareTwin(
+            self.robot, config, self.learner, world.settings, world.light, lambda: world.time, rng
+        )
+        # The twin's FirmwareTwin made its own core from the same config and learner.
+        self.logger = robot_logger(config.name, config.paths.log)
+        self.tracking = TrackingClient(
+            config.tracking.url,
+            config.marker_id,
+            config.arena_key,
+            config.tracking.timeout_s,
+            config.tracking.retries,
+        )
+        self.agent = SimTimeMatingAgent(config, genome, self.logger, mating_seed)
+        self.evaluations: list[EvaluationPoint] = []
+        self.state = ""
+        self.first_fertile: tuple[float, float] | None = None  # (sim t, wall s)
+        self.start_fix = self.robot.fix(world.time)
+
+    @property
+    def marker(self) -> int:
+        """The robot's marker id."""
+        return self.config.marker_id
+
+
+class LifeRun:
+    """The whole life cycle; `run()` returns the exit status and fills the timeline."""
+
+    def __init__(self, options: LifeOptions, say: Callable[[str], None] = print) -> None:
+        self.options = options
+        self.say = say
+        self.out = options.out
+        self.events: list[LifeEvent] = []
+        self.robots: list[TwinRobot] = []
+        self.started = time.monotonic()
+        self.child: dict[str, Any] | None = None
+        self.child_pack: Path | None = None
+        self.child_robot: TwinRobot | None = None
+        self.failure: str | None = None
+        self.dashboard = ""
+        self.feed_kind = "ground truth" if options.fast else "camera"
+        self.camera_detection: float | None = None
+        self.sim_s = 0.0
+
+    # --- the timeline ----------------------------------------------------------------------
+
+    def wall(self) -> float:
+        """Wall-clock seconds since the run started."""
+        return time.monotonic() - self.started
+
+    def event(self, t: float, kind: str, robot: str, detail: str, **data: Any) -> None:
+        """Record a timeline event and print its progress line."""
+        entry = LifeEvent(t, self.wall(), kind, robot, detail, data)
+        self.events.append(entry)
+        self.say(f"[sim {t:7.1f} s | wall {entry.wall:6.1f} s] {robot:<16} {kind:<10} {detail}")
+
+    # --- set-up ----------------------------------------------------------------------------
+
+    def _parent(
+        self,
+        name: str,
+        marker: int,
+        world: World,
+        arena: ArenaProcess,
+        ports: dict[str, int],
+    ) -> TwinRobot:
+        genome = read_genome(name)
+        folder = self.out / "robots" / name
+        folder.mkdir(parents=True, exist_ok=True)
+        genome_path = folder / "genome.json"
+        genome_path.write_text(write_json(genome))
+        pack = self.out / "build-packs" / name
+        summary = build_pack(genome, pack, PackOptions(marker_id=marker, name=name))
+        self.event(
+            0.0,
+            "built",
+            name,
+            f"build pack {pack} ({len(summary.files)} files, {summary.mass_g:.0f} g PLA)",
+            pack=str(pack),
+        )
+        config = life_config(
+            load_config(pack / "robot.toml"),
+            arena.url,
+            arena.keys.arena,
+            genome_path,
+            folder,
+            ports[name],
+            [p for n, p in ports.items() if n != name],
+            self.options.seed * 10 + marker,
+            self.options.evaluation_s,
+        )
+        starts = FAR_STARTS if self.options.start == "far" else NEAR_STARTS
+        pose = starts[name]
+        robot = TwinRobot(
+            genome,
+            config,
+            world,
+            pose,
+            np.random.default_rng([self.options.seed, marker]),
+            world.time,
+            self.options.seed * 100 + marker,
+        )
+        self.event(
+            world.time,
+            "born",
+            name,
+            f"marker {marker} at ({pose[0]:.2f}, {pose[1]:.2f}), "
+            f"{distance_to_leds(pose[0], pose[1]):.2f} m from the LEDs",
+        )
+        return robot
+
+    # --- the loop --------------------------------------------------------------------------
+
+    def _tick_robot(self, r: TwinRobot, world: World, feed: GroundTruthFeed) -> None:
+        t = world.time
+        out = r.twin.tick()
+        arena_client = feed.arena
+        if out.window_started is not None:
+            feed.flush()
+            r.tracking.start_window()
+        r.agent.step(t)
+        drained = list(r.agent.events.queue)  # what mating_step is about to hand the life machine
+        mating_step(r.twin.core, r.learner, r.agent, r.logger)
+        for item in drained:
+            partner = None if item.agreement is None else item.agreement.partner
+            if item.kind in ("agreed", "uploaded", "refused"):
+                self.event(t, item.kind, r.name, f"partner {partner}: {item.detail}".strip(": "))
+                if item.kind == "uploaded":
+                    self._look_for_child(t, item.upload.answer if item.upload else None)
+        state = r.twin.core.life.state.value
+        if state != r.state:
+            r.state = state
+            try:
+                arena_client.report_state(r.marker, state)
+            except ArenaError as error:
+                self.say(f"warning: {error}")
+            if state == "fertile" and r.first_fertile is None:
+                r.first_fertile = (t, self.wall())
+                fix = r.robot.fix(t)
+                self.event(
+                    t,
+                    "fertile",
+                    r.name,
+                    f"light {r.twin.last_light or 0.0:.2f} at ({fix.x:.2f}, {fix.y:.2f}), "
+                    f"{distance_to_leds(fix.x, fix.y):.2f} m from the LEDs, after "
+                    f"{r.twin.core.evaluations} evaluations",
+                )
+            elif state in ("mating", "cooldown"):
+                self.event(t, state, r.name, "life state")
+        end = out.window_end
+        if end is not None:
+            feed.flush()
+            measurement = r.tracking.fetch_measurement()
+            evaluation = r.twin.complete(end.index, measurement, end.light_mean)
+            fix = r.robot.fix(t)
+            point = EvaluationPoint(
+                r.name,
+                end.index,
+                t,
+                evaluation.fitness,
+                0.0 if measurement is None else measurement.displacement_m,
+                0.0 if measurement is None else measurement.path_length_m,
+                end.light_mean,
+                distance_to_leds(fix.x, fix.y),
+            )
+            r.evaluations.append(point)
+            fitness = "-" if point.fitness is None else f"{point.fitness:.3f}"
+            light = "-" if point.light is None else f"{point.light:.2f}"
+            self.event(
+                t,
+                "evaluation",
+                r.name,
+                f"#{end.index:<3d} fitness {fitness:>6}  moved {point.displacement_m:.2f} m  "
+                f"light {light}  {point.distance_m:.2f} m from the LEDs"
+                + ("" if evaluation.reason == "ok" else f"  ({evaluation.reason})"),
+            )
+
+    def _look_for_child(self, t: float, answer: Any) -> None:
+        if self.child is not None or not isinstance(answer, dict):
+            return
+        child_id = answer.get("offspring")
+        if answer.get("status") == "born" and isinstance(child_id, int):
+            self.child = {"id": child_id, "t": t}
+
+    def _birth(self, world: World, arena: ArenaProcess, ports: dict[str, int]) -> TwinRobot:
+        assert self.child is not None
+        child_id = int(self.child["id"])
+        t = world.time
+        document = arena.client.offspring(child_id)
+        name = str(document["name"])
+        genome = parse_json(json.dumps(document["genome"]), f"offspring {child_id}").genome
+        self.child.update(
+            name=name,
+            parents=list(document["parents"]),
+            operations=list(document.get("operations", [])),
+            genome=genome,
+            lineage=document.get("lineage"),
+            parent_offers=document.get("parent_offers", []),
+        )
+        self.event(
+            t,
+            "child",
+            name,
+            f"offspring {child_id} of markers {document['parents']} "
+            f"({', '.join(document.get('operations', []))})",
+        )
+        packs = self.out / "build-packs"
+        arena.client.build_pack(child_id, packs)
+        self.child_pack = packs / name
+        pack_config = load_config(self.child_pack / "robot.toml")
+        self.event(
+            t,
+            "built",
+            name,
+            f"build pack {self.child_pack} from /api/offspring/{child_id}/build.zip "
+            f"(marker {pack_config.marker_id})",
+            pack=str(self.child_pack),
+        )
+        folder = self.out / "robots" / name
+        folder.mkdir(parents=True, exist_ok=True)
+        genome_path = folder / "genome.json"
+        genome_path.write_text(write_json(genome))
+        config = life_config(
+            pack_config,
+            arena.url,
+            arena.keys.arena,
+            genome_path,
+            folder,
+            ports["child"],
+            [ports[n] for n in PARENTS],
+            self.options.seed * 10 + pack_config.marker_id,
+            self.options.evaluation_s,
+        )
+        robot = TwinRobot(
+            genome,
+            config,
+            world,
+            CHILD_START,
+            np.random.default_rng([self.options.seed, 99]),
+            t,
+            self.options.seed * 100 + 99,
+        )
+        self.event(
+            t,
+            "born",
+            name,
+            f"into the twin, marker {config.marker_id}, at ({CHILD_START[0]:.2f}, "
+            f"{CHILD_START[1]:.2f}); learns for {self.options.child_s:.0f} s",
+        )
+        return robot
+
+    def run(self) -> int:
+        """Set up, live, report; 0 when a child was born, built and moved, else 1."""
+        options = self.options
+        self.out.mkdir(parents=True, exist_ok=True)
+        keys = ArenaKeys.generate()
+        ports_list = free_udp_ports(3)
+        ports = {PARENTS[0]: ports_list[0], PARENTS[1]: ports_list[1], "child": ports_list[2]}
+        markers = {name: i + 1 for i, name in enumerate(PARENTS)}
+        light = PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, 0.85)
+        with ArenaProcess(self.out / "arena", keys, [(m, n) for n, m in markers.items()]) as arena:
+            self.dashboard = arena.url + "/"
+            self.say(f"dashboard: {self.dashboard}  (arena server log: {arena.log_path})")
+            self.say(
+                f"tracking: {self.feed_kind}"
+                + (
+                    ""
+                    if options.fast
+                    else " (640x480 overhead frames, 5 per simulated second, ArUco pipeline)"
+                )
+            )
+            with World(
+                arena=True, light=light, visuals="none" if options.fast else "boxes"
+            ) as world:
+                feed: GroundTruthFeed = (
+                    GroundTruthFeed(world, arena.client)
+                    if options.fast
+                    else CameraFeed(world, arena.client, options.full_render_every)
+                )
+                for name in PARENTS:
+                    self.robots.append(self._parent(name, markers[name], world, arena, ports))
+                self._live(world, arena, feed, ports)
+                feed.flush()
+                if isinstance(feed, CameraFeed):
+                    self.camera_detection = feed.detection_rate
+            self.sim_s = world.time
+            for r in self.robots:
+                r.agent.close()
+        return 0 if self.failure is None else 1
+
+    def _live(
+        self, world: World, arena: ArenaProcess, feed: GroundTruthFeed, ports: dict[str, int]
+    ) -> None:
+        options = self.options
+        live_started = self.wall()
+        child_until = math.inf
+        report_every = round(60.0 * world.settings.control_hz)
+        while True:
+            for r in list(self.robots):
+                self._tick_robot(r, world, feed)
+            world.step()
+            feed.observe()
+            if self.child is not None and self.child_robot is None:
+                self.child_robot = self._birth(world, arena, ports)
+                self.robots.append(self.child_robot)
+                child_until = world.time + options.child_s
+            if world.time >= child_until:
+                return
+            if world.ticks % report_every == 0:
+                self.say(
+                    f"[sim {world.time:7.1f} s | wall {self.wall():6.1f} s] "
+                    + "; ".join(
+                        f"{r.name} {r.state} {distance_to_leds(*_xy(r)):.2f} m from the LEDs"
+                        for r in self.robots
+                    )
+                )
+            spent = self.wall() - live_started
+            if self.child_robot is None and (
+                world.time >= options.max_sim_s or spent >= options.budget_s
+            ):
+                never = [r.name for r in self.robots if r.first_fertile is None]
+                why = (
+                    f"{', '.join(never)} did not reach the LEDs"
+                    if never
+                    else "both robots reached the LEDs, but not at the same time"
+                )
+                self.failure = (
+                    f"no child within the budget ({world.time:.0f} s of simulation, "
+                    f"{spent:.0f} s of compute): {why}"
+                )
+                return
+            if spent >= options.budget_s + 120.0:
+                self.failure = f"the child's learning ran past the compute budget ({spent:.0f} s)"
+                return
+
+
+def _xy(r: TwinRobot) -> tuple[float, float]:
+    fix = r.robot.fix(0.0)
+    return fix.x, fix.y

@@ -1,0 +1,99 @@
+"""`python -m sim life`: arguments and the command (registered by sim.cli)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+DEFAULT_OUT = Path("life-out")
+
+
+def _seconds(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
+    return value
+
+
+def register(sub: Any) -> None:
+    """Add the `life` command to sim's subparsers."""
+    life = sub.add_parser(
+        "life",
+        help="the whole Triangle of Life in the twin: learn, mate, build and birth a child",
+        description="Two robots (Listings 5.1/5.2) learn to walk to the LEDs with their real "
+        "firmware, mate through the real arena server, and the child is built and born.",
+    )
+    life.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder for everything")
+    life.add_argument("--seed", type=int, default=2, help="makes the run repeatable")
+    life.add_argument(
+        "--fast", action="store_true", help="ground-truth tracking instead of the camera"
+    )
+    life.add_argument("--json", action="store_true", help="last line: a JSON summary")
+    life.add_argument(
+        "--budget",
+        type=_seconds,
+        default=480.0,
+        help="compute seconds the parents have to make a child (default 480)",
+    )
+    life.add_argument(
+        "--max-sim",
+        type=_seconds,
+        default=1800.0,
+        help="simulated seconds the parents have to make a child (default 1800)",
+    )
+    life.add_argument(
+        "--eval-seconds", type=_seconds, default=20.0, help="evaluation window (default 20)"
+    )
+    life.add_argument(
+        "--child-seconds",
+        type=_seconds,
+        default=60.0,
+        help="simulated seconds the child learns after its birth (default 60)",
+    )
+    life.add_argument(
+        "--start",
+        choices=("far", "near"),
+        default="far",
+        help="far: > 2 m from the LEDs (default); near: about 1 m (shortened tests only)",
+    )
+    life.add_argument(
+        "--full-render-every",
+        type=int,
+        default=0,
+        help="camera: re-render the whole scene every N frames (0: markers on a rendered arena)",
+    )
+    life.set_defaults(func=cmd_life)
+
+
+def cmd_life(args: argparse.Namespace) -> int:
+    """Run the life cycle; 0 when a child was born, built and moved."""
+    from sim.life import LifeOptions, LifeRun
+    from sim.life_report import learning_plot, summary_json, summary_lines
+
+    options = LifeOptions(
+        out=args.out,
+        seed=args.seed,
+        fast=args.fast,
+        budget_s=args.budget,
+        max_sim_s=args.max_sim,
+        evaluation_s=args.eval_seconds,
+        child_s=args.child_seconds,
+        start=args.start,
+        full_render_every=max(0, args.full_render_every),
+    )
+    run = LifeRun(options, lambda line: print(line, flush=True))
+    status = run.run()
+    plot = learning_plot(run, args.out / "learning-curves.png") if run.robots else None
+    for line in summary_lines(run, plot):
+        print(line)
+    summary = summary_json(run, plot)
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(summary), flush=True)
+    if status != 0:
+        print(f"sim life: {run.failure}", file=sys.stderr)
+    return status

@@ -1,0 +1,93 @@
+"""The firmware's mating agent, stepped in simulation time instead of on a wall-clock thread.
+
+On the robot, `MatingAgent` runs each round (`run_round`: poll the handshake, send, receive for
+20 ms) on a thread with `time.monotonic`. In the twin the robots' time is simulation time, so
+`SimTimeMatingAgent` keeps the agent as it is (its signed UDP transport on loopback, its
+handshake, mate selection, events, and its `_upload` to the arena's mating server with
+retries) and only replaces the thread: `step(now)` does one pass of the round's loop at the
+simulation time `now`, once per control tick (the firmware's 20 ms step). The firmware's own
+`mating_step` (firmware.runtime.service) then drives it from the life state unchanged.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from firmware.config import RobotConfig
+from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot, read_body_text
+from firmware.mating.handshake import Agreement, Handshake
+from firmware.mating.selection import PeerInfo
+from genome.genome import Genome
+
+
+class SimTimeMatingAgent(MatingAgent):
+    """A MatingAgent whose rounds advance by `step(now)` (simulation time), with no thread."""
+
+    def __init__(
+        self, config: RobotConfig, genome: Genome, logger: logging.Logger, seed: int
+    ) -> None:
+        super().__init__(config, genome, logger, seed=seed)
+        self.now = 0.0
+        self._handshake: Handshake | None = None
+        self._snapshot = Snapshot()
+        self._told = False
+
+    @property
+    def busy(self) -> bool:
+        """Whether a round is running."""
+        return self._handshake is not None
+
+    def begin_round(self, snapshot: Snapshot) -> bool:
+        """Start a round at the current simulation time unless one is running."""
+        if self.busy or self._closing.is_set():
+            return False
+        self._stop.clear()
+        me = PeerInfo(self.config.marker_id, self.config.name, snapshot.fitness, self.genome.body)
+        self._handshake = Handshake(
+            me, self.now, self._rng, self.selector, self.timing, self.body_text, read_body_text
+        )
+        self._snapshot = snapshot
+        self._told = False
+        return True
+
+    def step(self, now: float) -> Agreement | None:
+        """One pass of the round loop at simulation time `now`; the agreement when uploaded."""
+        self.now = now
+        handshake = self._handshake
+        if handshake is None:
+            return None
+        try:
+            for message in handshake.poll(now):
+                self.transport.send(message)
+            outcome = handshake.outcome
+            if outcome is not None:
+                if not self._told and outcome.agreement is not None:
+                    self.events.put(MatingEvent("agreed", outcome.agreement))
+                self._told = True
+                if not handshake.lingering(now):
+                    self._handshake = None
+                    if outcome.agreement is None:
+                        self.events.put(MatingEvent("no_partner", detail=outcome.reason))
+                        return None
+                    self._upload(outcome.agreement, self._snapshot)
+                    return outcome.agreement
+            elif self._stop.is_set() and handshake.phase in ("seeking", "proposing"):
+                for message in handshake.cancel(now):
+                    self.transport.send(message)
+                self._handshake = None
+                self.events.put(MatingEvent("no_partner", detail="cancelled"))
+                return None
+            for message in self.transport.receive(0.0):
+                handshake.receive(message, now)
+        except OSError as error:
+            self.logger.error("mating round: network error: %s", error)
+            self._handshake = None
+            self.events.put(MatingEvent("no_partner", detail=f"network error: {error}"))
+        return None
+
+    def close(self, timeout_s: float = 2.0) -> None:
+        """Stop rounds and close the socket."""
+        self._closing.set()
+        self._stop.set()
+        self._handshake = None
+        self.transport.close()
