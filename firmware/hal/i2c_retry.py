@@ -62,6 +62,23 @@ def with_retries(
     raise AssertionError("unreachable: the last attempt returns or raises")
 
 
+def retry_after_failure(
+    error: OSError,
+    transaction: Callable[[], T],
+    policy: RetryPolicy = DEFAULT_RETRY,
+    sleep: Callable[[float], None] = time.sleep,
+) -> T:
+    """What `with_retries` does after its first attempt failed with `error` (re-raises).
+
+    Hot paths make the first attempt themselves and call this only on a failure.
+    """
+    if policy.attempts == 1 or not is_retryable(error):
+        raise error
+    sleep(policy.backoff_s)
+    rest = RetryPolicy(policy.attempts - 1, policy.backoff_s * 2.0)
+    return with_retries(transaction, rest, sleep)
+
+
 @dataclass(frozen=True)
 class Reading(Generic[T]):
     """A sensor value with its freshness: stale values are the last good one (or a fallback)."""
@@ -97,18 +114,13 @@ class StaleGuard(Generic[T]):
 
     def read(self, transaction: Callable[[], T]) -> Reading[T]:
         """The fresh value, or the last good one marked stale when the bus keeps failing."""
-        # The first attempt runs directly (no retry machinery on the good path); after a
-        # failure the remaining attempts follow the policy exactly as with_retries would.
         try:
             value = transaction()
         except OSError as error:
-            policy = self._policy
-            if self._failures > 0 or policy.attempts == 1 or not is_retryable(error):
+            if self._failures > 0:
                 return self._stale(error)
-            self._sleep(policy.backoff_s)
-            rest = RetryPolicy(policy.attempts - 1, policy.backoff_s * 2.0)
             try:
-                value = with_retries(transaction, rest, self._sleep)
+                value = retry_after_failure(error, transaction, self._policy, self._sleep)
             except OSError as last:
                 return self._stale(last)
         self._last = value

@@ -125,11 +125,6 @@ class ImuSample:
 AT_REST = ImuSample((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)
 
 
-def _bytes(value: float) -> list[int]:
-    raw = min(max(round(value), -0x8000), 0x7FFF) & 0xFFFF
-    return [raw >> 8, raw & 0xFF]
-
-
 def _words(block: Sequence[int], chip: ImuChip) -> tuple[int, ...]:
     if len(block) != SAMPLE_BYTES:
         raise ValueError(f"{chip.name}: expected {SAMPLE_BYTES} bytes, got {len(block)}")
@@ -177,7 +172,8 @@ def encode_sample(
         temp,
         *(w * per_rad_s for w in sample.rotation_rate),
     ]
-    return [byte for word in words for byte in _bytes(word)]
+    saturated = [min(max(round(word), -0x8000), 0x7FFF) for word in words]
+    return list(_SAMPLE_WORDS.pack(*saturated))
 
 
 @dataclass(frozen=True)

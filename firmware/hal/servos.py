@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from firmware.hal.buses import PigpioLike
-from firmware.hal.i2c_retry import DEFAULT_RETRY, RetryPolicy, with_retries
+from firmware.hal.i2c_retry import DEFAULT_RETRY, RetryPolicy, retry_after_failure
 from firmware.hal.pca9685 import BLOCK_MAX_CHANNELS, PCA9685, channel_register
 from firmware.hal.pca9685 import CHANNELS as PCA9685_CHANNELS
 from firmware.hal.pins import SERVO_GPIOS_2016
@@ -154,7 +154,10 @@ class PCA9685Servos:
 
     def _write(self, channels: list[int], counts: list[int], write: Callable[[], None]) -> None:
         try:
-            with_retries(write, self._policy, self._sleep)
+            try:
+                write()
+            except OSError as error:
+                retry_after_failure(error, write, self._policy, self._sleep)
         except OSError:
             self.write_failures += 1
             for channel in channels:
