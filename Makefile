@@ -9,7 +9,7 @@ EXTRAS := robot,yaml,arena,production,sim,dev
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo test lint typecheck pytest bench venv clean
+.PHONY: demo genome-demo test lint typecheck pytest bench venv clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -41,8 +41,12 @@ pytest: $(STAMP) $(CHROMIUM) $(SLIC3R)
 
 test: lint typecheck pytest
 
+# The whole life cycle in the twin (python -m sim life): see README.md.
 demo: $(STAMP)
-	$(PY) -m genome.demo --out demo-out
+	$(PY) -m sim life --out demo-out
+
+genome-demo: $(STAMP)
+	$(PY) -m genome.demo --out genome-demo-out
 
 bench: $(STAMP)
 	$(PY) bench/genome_bench.py
@@ -50,4 +54,4 @@ bench: $(STAMP)
 	$(PY) bench/production_bench.py
 
 clean:
-	rm -rf $(VENV) demo-out .mypy_cache .pytest_cache .ruff_cache
+	rm -rf $(VENV) demo-out genome-demo-out .mypy_cache .pytest_cache .ruff_cache
