@@ -1,4 +1,4 @@
-"""`python -m sim run|learn|bench|urdf|stability`: the PyBullet twin from the command line."""
+"""`python -m sim run|learn|bench|urdf|stability|study`: the PyBullet twin from the command line."""
 
 from __future__ import annotations
 
@@ -197,6 +197,35 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 1 if report.failures else 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    """Run (or continue) a thesis study; exit status 2 while tasks are left (--max-tasks)."""
+    from sim.study.runner import run_study
+
+    command = f"python -m sim study {args.name} --scale {args.scale}"
+    for flag, value in (
+        ("--backend", args.backend if args.backend != "local" else None),
+        ("--address", args.address),
+        ("--out", args.out),
+        ("--workers", args.workers),
+        ("--config", args.config),
+    ):
+        if value is not None:
+            command += f" {flag} {value}"
+    outcome = run_study(
+        args.name,
+        args.scale,
+        args.backend,
+        args.address,
+        Path(args.out) if args.out else None,
+        args.workers,
+        args.max_tasks,
+        Path(args.config) if args.config else None,
+        command,
+    )
+    print(f"results {outcome.database}" + (f"; report {outcome.report}" if outcome.report else ""))
+    return 0 if outcome.complete else 2
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m sim`."""
     parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
@@ -247,6 +276,20 @@ def build_parser() -> argparse.ArgumentParser:
     from sim.life_cli import register as register_life
 
     register_life(sub)
+
+    from sim.study.backends import BACKENDS
+    from sim.study.studies import STUDY_NAMES
+
+    study = sub.add_parser("study", help="run a thesis study (config files in sim/study/configs)")
+    study.add_argument("name", choices=STUDY_NAMES)
+    study.add_argument("--scale", default="ci", help="a scale of the config file (ci, paper, ...)")
+    study.add_argument("--backend", choices=BACKENDS, default="local")
+    study.add_argument("--address", help="Ray cluster address (ray backend)")
+    study.add_argument("--out", help="results folder (default study-out/NAME-SCALE)")
+    study.add_argument("--workers", type=_count, help="worker processes (default: all cores)")
+    study.add_argument("--max-tasks", type=_count, help="stop after this many new tasks")
+    study.add_argument("--config", help="another config file for the study")
+    study.set_defaults(func=cmd_study)
     return parser
 
 

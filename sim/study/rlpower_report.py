@@ -1,0 +1,225 @@
+"""The `rlpower` report: Tables 4.3, 4.1, 4.5, 4.6 and Figures 4.2, 4.3, next to the thesis's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.study import thesis_numbers as thesis
+from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.stats import dunn_test, kruskal_wallis
+from sim.study.tasks import TaskResult
+
+SHAPES = (("spider", "spider"), ("gecko", "gecko"), ("snake", "snake"), ("baby", "baby"))
+
+
+def _mean_std(values: list[float]) -> tuple[float, float]:
+    array = np.asarray(values, dtype=np.float64)
+    std = float(np.std(array, ddof=1)) if array.size > 1 else 0.0
+    return float(np.mean(array)), std
+
+
+def _curves(
+    params: dict[str, Any], results: dict[str, TaskResult], key: str
+) -> dict[tuple[str, str], np.ndarray]:
+    """Mean over runs of a per-evaluation value, per (robot, algorithm); NaN past a blow-up."""
+    curves: dict[tuple[str, str], np.ndarray] = {}
+    n = params["evaluations"]
+    for robot in params["robots"]:
+        for algorithm in params["algorithms"]:
+            rows = []
+            for run in range(params["runs"]):
+                result = results[f"{robot}/{algorithm}/run{run}"]
+                row = np.full(n, np.nan)
+                values = [r[key] for r in result.records]
+                row[: len(values)] = values
+                rows.append(row)
+            curves[(robot, algorithm)] = np.nanmean(np.array(rows), axis=0)
+    return curves
+
+
+def _grid_figure(
+    params: dict[str, Any],
+    series: dict[tuple[str, str], np.ndarray],
+    x: np.ndarray,
+    ylabel: str,
+    xlabel: str,
+    path: Path,
+) -> None:
+    shapes = [(label, [r for r in params["robots"] if r.startswith(p)]) for label, p in SHAPES]
+    shapes = [(label, robots) for label, robots in shapes if robots]
+    algorithms = params["algorithms"]
+    figure, axes = new_figure(
+        len(shapes), len(algorithms), 3.0 * len(algorithms), 2.4 * len(shapes)
+    )
+    for i, (label, robots) in enumerate(shapes):
+        for j, algorithm in enumerate(algorithms):
+            ax = axes[i][j]
+            for robot in robots:
+                ax.plot(x, series[(robot, algorithm)], label=robot)
+            if i == 0:
+                ax.set_title(f"Algorithm {algorithm}")
+            if j == 0:
+                ax.set_ylabel(f"{label}\n{ylabel}")
+                ax.legend(fontsize=7)
+            if i == len(shapes) - 1:
+                ax.set_xlabel(xlabel)
+            ax.grid(alpha=0.3)
+    save(figure, path)
+
+
+def epoch_diversity(
+    params: dict[str, Any], results: dict[str, TaskResult]
+) -> dict[tuple[str, str], np.ndarray]:
+    """Mean control-point diversity M per epoch (equal slices of the run), averaged over runs."""
+    curves = _curves(params, results, "diversity")
+    slices = np.array_split(np.arange(params["evaluations"]), params["epochs"])
+    return {k: np.array([np.nanmean(v[s]) for s in slices]) for k, v in curves.items()}
+
+
+def write_rlpower_report(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md, rlpower_fig4_2.png and rlpower_fig4_3.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    robots, algorithms, runs = params["robots"], params["algorithms"], params["runs"]
+    best: dict[tuple[str, str], list[float]] = {}
+    reach: dict[tuple[str, str], list[float]] = {}
+    broken = []
+    for robot in robots:
+        for algorithm in algorithms:
+            for run in range(runs):
+                summary = results[f"{robot}/{algorithm}/run{run}"].summary
+                best.setdefault((robot, algorithm), []).append(summary["best_cm_s"])
+                reach.setdefault((robot, algorithm), []).append(summary["evaluations_to_max"])
+                if summary["error"]:
+                    broken.append(f"{robot}/{algorithm}/run{run}: {summary['error']}")
+
+    lines = [
+        "# RL PoWER variants A-D in the twin (thesis ch. 4)",
+        "",
+        f"Made by `{command}`." if command else "",
+        "",
+        f"{len(robots)} robots x {len(algorithms)} algorithms x {runs} runs x "
+        f"{params['evaluations']} online evaluations of {params['evaluation_s']:g} s "
+        f"(RL PoWER settings {params['rlpower']}, direct-brain path, plane world, no reset).",
+        "",
+        "## Mean best speed (cm/s) and standard deviation (Table 4.3)",
+        "",
+    ]
+    header = (
+        ["robot"] + [f"{a} mean (sd)" for a in algorithms] + [f"thesis {a}" for a in algorithms]
+    )
+    rows = []
+    for robot in robots:
+        row = [robot]
+        means = {a: _mean_std(best[(robot, a)]) for a in algorithms}
+        top = max(means, key=lambda a: means[a][0])
+        for a in algorithms:
+            cell = f"{means[a][0]:.2f} ({means[a][1]:.2f})"
+            row.append(f"**{cell}**" if a == top else cell)
+        for a in algorithms:
+            published = thesis.TABLE_4_3.get(robot, {}).get(a)
+            row.append(f"{published[0]:.2f}" if published else "-")
+        rows.append(row)
+    lines += [markdown_table(header, rows), ""]
+
+    if "A" in algorithms:
+        others = [a for a in algorithms if a != "A"]
+        lines += ["## Improvement of the mean best speed over A, % (Table 4.1)", ""]
+        rows = []
+        improvements: dict[str, list[float]] = {a: [] for a in others}
+        for robot in robots:
+            base = float(np.mean(best[(robot, "A")]))
+            row = [robot]
+            for a in others:
+                value = 100.0 * (float(np.mean(best[(robot, a)])) - base) / base if base else 0.0
+                improvements[a].append(value)
+                row.append(f"{value:+.1f}")
+            rows.append(row)
+        rows.append(["**average**"] + [f"**{np.mean(improvements[a]):+.1f}**" for a in others])
+        rows.append(
+            ["thesis average"]
+            + [
+                f"{thesis.TABLE_4_1_AVERAGE[a]:+.1f}" if a in thesis.TABLE_4_1_AVERAGE else "-"
+                for a in others
+            ]
+        )
+        lines += [markdown_table(["robot", *others], rows), ""]
+
+    groups = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
+    if len(algorithms) > 1:
+        kw = kruskal_wallis(groups)
+        dunn = dunn_test(groups, params["correction"])
+        lines += [
+            "## Kruskal-Wallis and Dunn's test (Table 4.6)",
+            "",
+            f"Best speeds of all runs of all robots per algorithm ({len(robots) * runs} each): "
+            f"Kruskal-Wallis H = {kw.statistic:.2f}, p = {p_text(kw.p_value)} "
+            f"(thesis: p = {p_text(thesis.KRUSKAL_P)}). Dunn's test, {params['correction']}-"
+            "corrected p values (thesis values in brackets):",
+            "",
+        ]
+        rows = []
+        for i, a in enumerate(algorithms[:-1]):
+            row = [f"Alg. {a}"]
+            for b in algorithms[1:]:
+                if algorithms.index(b) <= i:
+                    row.append("")
+                    continue
+                p_pub = thesis.TABLE_4_6.get((a, b))
+                extra = f" ({p_text(p_pub)})" if p_pub is not None else ""
+                row.append(p_text(dunn[(a, b)]) + extra)
+            rows.append(row)
+        lines += [markdown_table(["", *(f"Alg. {b}" for b in algorithms[1:])], rows), ""]
+
+    lines += ["## Evaluations until the maximum speed was reached (Table 4.5)", ""]
+    rows = [[robot] + [f"{np.mean(reach[(robot, a)]):.1f}" for a in algorithms] for robot in robots]
+    rows.append(
+        ["**average**"]
+        + [f"**{np.mean([np.mean(reach[(r, a)]) for r in robots]):.1f}**" for a in algorithms]
+    )
+    rows.append(
+        ["thesis average (of 1000)"]
+        + [
+            f"{thesis.TABLE_4_5_AVERAGE[a]:.1f}" if a in thesis.TABLE_4_5_AVERAGE else "-"
+            for a in algorithms
+        ]
+    )
+    lines += [markdown_table(["robot", *algorithms], rows), ""]
+
+    x = np.arange(1, params["evaluations"] + 1)
+    _grid_figure(
+        params,
+        _curves(params, results, "best_cm_s"),
+        x,
+        "best speed (cm/s)",
+        "evaluation",
+        out / "rlpower_fig4_2.png",
+    )
+    _grid_figure(
+        params,
+        epoch_diversity(params, results),
+        np.arange(1, params["epochs"] + 1),
+        "diversity M",
+        "epoch",
+        out / "rlpower_fig4_3.png",
+    )
+    lines += [
+        "## Mean best speed over evaluations (Figure 4.2)",
+        "",
+        "![Figure 4.2](rlpower_fig4_2.png)",
+        "",
+        f"## Control-point diversity per epoch (Figure 4.3; {params['epochs']} equal epochs)",
+        "",
+        "![Figure 4.3](rlpower_fig4_3.png)",
+        "",
+    ]
+    if broken:
+        lines += ["## Runs stopped by a physics blow-up (best so far counted)", ""]
+        lines += [f"- {b}" for b in broken] + [""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path

@@ -1,0 +1,37 @@
+"""The studies `python -m sim study` knows, each as parse / tasks / run / report functions."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sim.study.config import ScaleTable
+from sim.study.tasks import Task, TaskResult
+
+STUDY_NAMES = ("rlpower", "online-offline")
+
+
+@dataclass(frozen=True)
+class StudyDefinition:
+    """What a study does at each step of a run."""
+
+    name: str
+    parse: Callable[[ScaleTable], dict[str, Any]]  # a scale's table -> checked parameters
+    tasks: Callable[[dict[str, Any]], list[Task]]
+    run: Callable[[Task], tuple[dict[str, Any], list[dict[str, Any]]]]
+    report: Callable[[dict[str, Any], dict[str, TaskResult], Path, str], Path]
+
+
+def study_definition(name: str) -> StudyDefinition:
+    """A study by name."""
+    if name == "rlpower":
+        from sim.study import rlpower_study as rl
+
+        return StudyDefinition(name, rl.parse_params, rl.make_tasks, rl.run_task, rl.write_report)
+    if name == "online-offline":
+        from sim.study import online_offline as oo
+
+        return StudyDefinition(name, oo.parse_params, oo.make_tasks, oo.run_task, oo.write_report)
+    raise ValueError(f"study {name!r} is not one of {', '.join(STUDY_NAMES)}")

@@ -1,0 +1,58 @@
+"""Kruskal-Wallis and Dunn's test against hand-computed examples."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from sim.study.stats import dunn_test, kruskal_wallis
+
+
+def _two_sided(z: float) -> float:
+    return math.erfc(abs(z) / math.sqrt(2.0))
+
+
+def test_dunn_two_groups_without_ties() -> None:
+    # Ranks: A = 1, 2, 3 (mean 2), B = 4, 5, 6 (mean 5); N = 6, no ties.
+    # variance = N (N + 1) / 12 = 3.5; z = (2 - 5) / sqrt(3.5 * (1/3 + 1/3)) = -1.96396.
+    p = dunn_test({"A": [1.0, 2.0, 3.0], "B": [4.0, 5.0, 6.0]})
+    assert p[("A", "B")] == pytest.approx(_two_sided(-3.0 / math.sqrt(3.5 * 2 / 3)), rel=1e-12)
+    assert p[("A", "B")] == pytest.approx(0.04953, abs=1e-5)
+
+
+def test_dunn_three_groups_with_ties_and_corrections() -> None:
+    groups = {"A": [1.0, 2.0, 2.0], "B": [2.0, 3.0, 4.0], "C": [5.0, 6.0]}
+    # Pooled ranks: 1 -> 1, the three 2s -> 3 each, 3 -> 5, 4 -> 6, 5 -> 7, 6 -> 8.
+    # Mean ranks A = 7/3, B = 14/3, C = 7.5; N = 8; ties T = 3^3 - 3 = 24.
+    variance = 8 * 9 / 12 - 24 / (12 * 7)  # 5.714286
+    z_ab = (7 / 3 - 14 / 3) / math.sqrt(variance * (1 / 3 + 1 / 3))
+    z_ac = (7 / 3 - 7.5) / math.sqrt(variance * (1 / 3 + 1 / 2))
+    z_bc = (14 / 3 - 7.5) / math.sqrt(variance * (1 / 3 + 1 / 2))
+    raw = {("A", "B"): _two_sided(z_ab), ("A", "C"): _two_sided(z_ac), ("B", "C"): _two_sided(z_bc)}
+    assert raw[("A", "B")] == pytest.approx(0.2319, abs=1e-3)
+    none = dunn_test(groups, "none")
+    bonferroni = dunn_test(groups, "bonferroni")
+    holm = dunn_test(groups, "holm")
+    for pair, p in raw.items():
+        assert none[pair] == pytest.approx(p, rel=1e-12)
+        assert bonferroni[pair] == pytest.approx(min(1.0, 3 * p), rel=1e-12)
+    # Holm: smallest raw p (A-C) x 3, next (B-C) x 2 (at least the previous), largest (A-B) x 1.
+    assert holm[("A", "C")] == pytest.approx(3 * raw[("A", "C")], rel=1e-12)
+    assert holm[("B", "C")] == pytest.approx(max(3 * raw[("A", "C")], 2 * raw[("B", "C")]))
+    assert holm[("A", "B")] == pytest.approx(max(holm[("B", "C")], raw[("A", "B")]))
+
+
+def test_kruskal_wallis_matches_the_formula_without_ties() -> None:
+    # H = 12 / (N (N + 1)) * sum n_i (mean rank_i - (N + 1) / 2)^2 = 12/42 * (3*9/4 * 2) = 3.857
+    result = kruskal_wallis({"A": [1.0, 2.0, 3.0], "B": [4.0, 5.0, 6.0]})
+    assert result.statistic == pytest.approx(12 / 42 * (3 * 2.25 + 3 * 2.25))
+    assert result.p_value == pytest.approx(math.erfc(math.sqrt(result.statistic / 2)))  # chi2(1)
+
+
+def test_bad_input_is_refused() -> None:
+    with pytest.raises(ValueError, match="two non-empty"):
+        dunn_test({"A": [1.0]})
+    with pytest.raises(ValueError, match="correction"):
+        dunn_test({"A": [1.0], "B": [2.0]}, "sidak")
+    assert kruskal_wallis({"A": [1.0, 1.0], "B": [1.0]}).p_value == 1.0
