@@ -4,6 +4,8 @@ Both run the same `execute(task)`; a task is a pure function of its study, param
 and id, so results do not depend on the backend, the number of workers or the order in
 which tasks finish. Ray is optional (`pip install .[cluster]`): `address` joins a running
 cluster (its nodes need this package installed), otherwise a local Ray with `workers` CPUs.
+Ray runs its workers at nice 15 by default, which starves them on a busy machine (7x slower
+than the pool here with other jobs running); a local Ray started here runs them at nice 0.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any, Protocol
 from sim.study.tasks import Task, TaskResult, execute
 
 BACKENDS = ("local", "ray")
+WORKER_NICENESS = "RAY_worker_niceness"  # read by the raylet Ray starts
 
 
 class Backend(Protocol):
@@ -86,6 +89,7 @@ class RayBackend:
                 ray.init(address=address, log_to_driver=False)
             else:
                 count = workers if workers is not None else default_workers()
+                os.environ.setdefault(WORKER_NICENESS, "0")
                 ray.init(num_cpus=count, include_dashboard=False, log_to_driver=False)
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote: Any = ray.remote(num_cpus=1)(execute)
