@@ -47,6 +47,7 @@ LEARNER_ALGORITHMS = ("rlpower", "es", "none")
 FERTILITY_RULES = ("light", "fitness")
 MATE_SELECTIONS = ("anyone", "fitness", "similarity")
 INHERITANCES = ("darwinian", "lamarckian")
+LIGHT_TERMS = ("mean", "gain")
 
 DEFAULT_EVALUATION_TIME_S = 30.0
 DEFAULT_LIGHT_THRESHOLD = 0.85  # thesis: fertile at 85 % of the light source's maximum
@@ -54,6 +55,8 @@ DEFAULT_TICK_RATE_HZ = 50.0
 DEFAULT_WATCHDOG_TIMEOUT_S = 0.2
 MATING_UDP_PORT = 5152  # the 2016 robots' handshake port (FACTS §7)
 MATING_COOLDOWN_EVALUATIONS = 10
+DEFAULT_WAIT_FOR_MATE_S = 600.0
+DEFAULT_LIGHT_HYSTERESIS = 0.05  # a fertile robot stays fertile down to threshold - this
 DEFAULT_STATE_DIR = Path("/var/lib/tol-firmware")
 DEFAULT_LOG_DIR = Path("/var/log/tol-firmware")
 DEFAULT_RUN_DIR = Path("/run/tol-firmware")
@@ -129,11 +132,16 @@ class LearnerConfig:
 
 @dataclass(frozen=True)
 class FitnessConfig:
-    """Weights of the fitness mix (default: the 2016 robot baby, 1 path + 5 disp. + 2 light)."""
+    """Weights of the fitness mix (default: the 2016 robot baby, 1 path + 5 disp. + 2 light).
+
+    `light_term`: `mean` (the window's mean light level) or `gain` (how much brighter the
+    window's second half was than its first, at least 0: rewards walking towards the light).
+    """
 
     path: float = 1.0
     displacement: float = 5.0
     light: float = 2.0
+    light_term: str = "mean"
 
 
 @dataclass(frozen=True)
@@ -154,7 +162,10 @@ class MatingConfig:
     `light_threshold`) or `fitness` (the learner's best fitness at or above
     `fitness_threshold`). Selection: `anyone`, `fitness` (partner's best fitness at least
     `min_partner_fitness`) or `similarity` (at most `max_tree_distance` tree edits away).
-    The cooldown lasts `cooldown_evaluations` evaluation times. `genome` is this robot's own
+    The cooldown lasts `cooldown_evaluations` evaluation times. A fertile robot stands still
+    (no learning) for up to `wait_for_mate_s` so a partner can find it (0: it keeps walking);
+    once fertile by light it stays fertile down to `light_threshold - light_hysteresis`.
+    `genome` is this robot's own
     genome file; without one the robot does not mate. `lamarckian` inheritance sends the
     learner's best brain in that genome. `server_url` empty: the tracking server's URL.
     """
@@ -173,6 +184,8 @@ class MatingConfig:
     genome: Path | None = None
     inheritance: str = "darwinian"
     server_url: str = ""
+    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
+    light_hysteresis: float = DEFAULT_LIGHT_HYSTERESIS
 
 
 @dataclass(frozen=True)
@@ -407,6 +420,7 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
         fitness_table.number("path", 1.0, low=0.0),
         fitness_table.number("displacement", 5.0, low=0.0),
         fitness_table.number("light", 2.0, low=0.0),
+        fitness_table.string("light_term", "mean", LIGHT_TERMS),
     )
     fitness_table.done()
 
@@ -447,6 +461,10 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
         genome=genome_path,
         inheritance=mating_table.string("inheritance", "darwinian", INHERITANCES),
         server_url=mating_table.string("server_url", ""),
+        wait_for_mate_s=mating_table.number("wait_for_mate_s", DEFAULT_WAIT_FOR_MATE_S, low=0.0),
+        light_hysteresis=mating_table.number(
+            "light_hysteresis", DEFAULT_LIGHT_HYSTERESIS, low=0.0, high=1.0
+        ),
     )
     mating_table.done()
 

@@ -5,9 +5,16 @@ run the same life. Learning and evaluating follow the learner (evaluating while 
 runs). A robot becomes fertile (thesis §5.4.3) when its light level reaches the threshold
 (85 % of the maximum), or, with `fertility = "fitness"`, once its best fitness reaches a
 threshold. Fertility lasts while the condition holds, plus `fertile_hold_s` so a flickering
-sensor does not break off a handshake. The mating agent reports an agreement (-> mating)
-and the end of the upload (-> cooldown); the cooldown lasts `cooldown_s` (by default the
-2016 robots' 10 evaluations), then life starts over with learning.
+sensor does not break off a handshake; once fertile, the light may sink `light_hysteresis`
+below the threshold (a robot that stops at the edge of the light settles a little). The
+mating agent reports an agreement (-> mating) and the end of the upload (-> cooldown); the
+cooldown lasts `cooldown_s` (by default the 2016 robots' 10 evaluations), then life starts
+over with learning.
+
+A fertile robot waits for a mate (`waiting`): from the moment it turns fertile it stands
+still, without learning, for up to `wait_for_mate_s`, and through the handshake and upload;
+if nobody came it resumes learning (still fertile while the light holds). The wait starts
+afresh each time the robot turns fertile again; learning resumes with the cooldown.
 """
 
 from __future__ import annotations
@@ -16,7 +23,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from firmware.config import RobotConfig
+from firmware.config import DEFAULT_LIGHT_HYSTERESIS, DEFAULT_WAIT_FOR_MATE_S, RobotConfig
 from firmware.hal.status_led import LifeLed
 
 DEFAULT_FERTILE_HOLD_S = 2.0
@@ -43,14 +50,16 @@ class LifeSettings:
 
     fertility: str = "light"
     light_threshold: float = 0.85
+    light_hysteresis: float = DEFAULT_LIGHT_HYSTERESIS
     fitness_threshold: float = 0.0
     fertile_hold_s: float = DEFAULT_FERTILE_HOLD_S
     cooldown_s: float = 300.0
+    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
 
     def __post_init__(self) -> None:
         if self.fertility not in ("light", "fitness"):
             raise ValueError(f"fertility {self.fertility!r} is not one of light, fitness")
-        for name in ("fertile_hold_s", "cooldown_s"):
+        for name in ("fertile_hold_s", "cooldown_s", "wait_for_mate_s", "light_hysteresis"):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"LifeSettings.{name} = {value} must be >= 0")
@@ -64,6 +73,8 @@ class LifeSettings:
             light_threshold=config.light_threshold,
             fitness_threshold=mating.fitness_threshold,
             cooldown_s=mating.cooldown_evaluations * config.evaluation_time_s,
+            wait_for_mate_s=mating.wait_for_mate_s,
+            light_hysteresis=mating.light_hysteresis,
         )
 
 
@@ -76,6 +87,7 @@ class LifeMachine:
         self.matings = 0
         self._fertile_until = -math.inf
         self._cooldown_until = -math.inf
+        self._fertile_since = math.inf
         self._t = -math.inf
 
     def fertile_condition(self, light: float | None, best_fitness: float | None) -> bool:
@@ -83,7 +95,11 @@ class LifeMachine:
         s = self.settings
         if s.fertility == "fitness":
             return best_fitness is not None and best_fitness >= s.fitness_threshold
-        return light is not None and light >= s.light_threshold
+        if light is None:
+            return False
+        if self.state is LifeState.FERTILE:
+            return light >= s.light_threshold - s.light_hysteresis
+        return light >= s.light_threshold
 
     def tick(
         self, t: float, light: float | None, evaluating: bool, best_fitness: float | None
@@ -98,10 +114,22 @@ class LifeMachine:
         if fertile:
             self._fertile_until = t + self.settings.fertile_hold_s
         if fertile or t < self._fertile_until:
+            if self.state is not LifeState.FERTILE:
+                self._fertile_since = t
             self.state = LifeState.FERTILE
         else:
             self.state = LifeState.EVALUATING if evaluating else LifeState.LEARNING
         return self.state
+
+    @property
+    def waiting(self) -> bool:
+        """Whether the robot stands still for a mate (fertile within its wait, or mating)."""
+        if self.state is LifeState.MATING:
+            return True
+        return (
+            self.state is LifeState.FERTILE
+            and self._t - self._fertile_since < self.settings.wait_for_mate_s
+        )
 
     def agreed(self) -> bool:
         """A partner agreed: -> mating (kept even if fertility lapsed during the handshake:

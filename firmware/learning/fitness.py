@@ -21,21 +21,41 @@ def rlpower_reward(dx_m: float, dy_m: float, dt_s: float) -> float:
     return (100.0 * speed_m_s(dx_m, dy_m, dt_s)) ** 6
 
 
+LIGHT_TERMS = ("mean", "gain")
+
+
+def light_gain(first_half_mean: float, second_half_mean: float) -> float:
+    """The light gain of a window: second half's mean level minus the first's, at least 0.
+
+    Clipped at 0 because RL PoWER's reward must be >= 0: walking away scores like standing.
+    """
+    as_float(first_half_mean, "first_half_mean", 0.0, 1.0)
+    as_float(second_half_mean, "second_half_mean", 0.0, 1.0)
+    return max(0.0, second_half_mean - first_half_mean)
+
+
 @dataclass(frozen=True)
 class FitnessWeights:
-    """Fitness = path * path length + displacement * straight distance + light * light level."""
+    """Fitness = path * path length + displacement * straight distance + light * light term.
+
+    The light term (0..1) is the window's mean light level (`light_term="mean"`, the 2016
+    robot) or its light gain (`"gain"`, see `light_gain`): the caller passes the right one.
+    """
 
     path: float = 1.0
     displacement: float = 5.0
     light: float = 2.0  # the 2016 robot added the normalised light level (0..1)
+    light_term: str = "mean"
 
     def __post_init__(self) -> None:
         as_float(self.path, "fitness weight path")
         as_float(self.displacement, "fitness weight displacement")
         as_float(self.light, "fitness weight light")
+        if self.light_term not in LIGHT_TERMS:
+            raise ValueError(f"fitness light_term {self.light_term!r} is not one of mean, gain")
 
     def score(self, path_m: float, displacement_m: float, light: float = 0.0) -> float:
-        """Weighted fitness of one window: path length and displacement (m), light (0..1)."""
+        """Weighted fitness of one window: path length and displacement (m), light term (0..1)."""
         as_float(path_m, "path_m", low=0.0)
         as_float(displacement_m, "displacement_m", low=0.0)
         as_float(light, "light", 0.0, 1.0)

@@ -6,6 +6,13 @@ drive it with their own time. Evaluation windows follow that time: a window runs
 measurement and keeps walking with the same brain until `complete()` hands it over; the
 learner is told the fitness (None when there is no valid one), proposes the next policy, and
 the next window starts at the next tick (`TickOutput.window_started`).
+
+While the life machine says the robot waits for a mate (fertile, or mating), the core holds
+the last hinge targets and runs no window: a window under way is abandoned
+(`TickOutput.window_abandoned`, the learner is not told) and its policy starts a fresh window
+when the wait is over. The light term of the fitness is the window's mean light level or,
+with `[fitness] light_term = "gain"`, its light gain (mean of the second half minus mean of
+the first half, at least 0).
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ from firmware.brains.base import Brain, SensorReadings
 from firmware.config import RobotConfig
 from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
-from firmware.learning.fitness import FitnessWeights
+from firmware.learning.fitness import FitnessWeights, light_gain
 from firmware.life import LifeMachine, LifeSettings
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
@@ -38,6 +45,7 @@ class WindowEnd:
     started_s: float
     ended_s: float
     light_mean: float | None
+    light_gain: float | None = None  # second half's mean light minus the first's (>= 0)
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,7 @@ class TickOutput:
     led: LifeLed
     window_started: int | None = None  # evaluation index whose window starts at this tick
     window_end: WindowEnd | None = None
+    window_abandoned: int | None = None  # evaluation index whose window a mate wait cut off
 
 
 @dataclass(frozen=True)
@@ -71,9 +80,8 @@ class RobotCore:
     ) -> None:
         self.config = config
         self.learner = learner
-        self.weights = FitnessWeights(
-            config.fitness.path, config.fitness.displacement, config.fitness.light
-        )
+        fit = config.fitness
+        self.weights = FitnessWeights(fit.path, fit.displacement, fit.light, fit.light_term)
         self.evaluations = 0 if resumed is None else resumed.evaluations
         self.invalid_evaluations = 0 if resumed is None else resumed.invalid_evaluations
         self.best_fitness = None if resumed is None else resumed.best_fitness
@@ -82,8 +90,10 @@ class RobotCore:
         self._window_start: float | None = None
         self._start_pending = learner is not None
         self._awaiting: int | None = None
-        self._light_sum = 0.0
-        self._light_count = 0
+        self._light_sums = [0.0, 0.0]  # first and second half of the window
+        self._light_counts = [0, 0]
+        self._ended_gain: float | None = None
+        self._held: NDArray[np.float64] | None = None
         self.life = LifeMachine(LifeSettings.from_config(config))
 
     @property
@@ -97,38 +107,69 @@ class RobotCore:
         if dt <= 0.0:
             raise ValueError(f"RobotCore.tick: time went from {self._last_t} to {t}")
         self._last_t = t
+        if self.life.waiting and self._held is not None:
+            return self._hold(t, sensors)
         started = None
         if self._start_pending:
             self._start_pending = False
             self._window_start = t
-            self._light_sum, self._light_count = 0.0, 0
+            self._light_sums, self._light_counts = [0.0, 0.0], [0, 0]
             started = self.evaluations
         targets = self.brain.step(t, dt, sensors)
+        self._held = targets
         ended = None
         if self._window_start is not None and self._awaiting is None:
+            window = self.config.evaluation_time_s
             if sensors.light is not None:
-                self._light_sum += sensors.light
-                self._light_count += 1
-            if t - self._window_start >= self.config.evaluation_time_s - 1e-9:
-                light = self._light_sum / self._light_count if self._light_count else None
-                ended = WindowEnd(self.evaluations, self._window_start, t, light)
-                self._awaiting = self.evaluations
+                half = 0 if t - self._window_start < 0.5 * window else 1
+                self._light_sums[half] += sensors.light
+                self._light_counts[half] += 1
+            if t - self._window_start >= window - 1e-9:
+                ended = self._end_window(t)
         return TickOutput(targets, self._led(t, sensors), started, ended)
+
+    def _end_window(self, t: float) -> WindowEnd:
+        assert self._window_start is not None
+        sums, counts = self._light_sums, self._light_counts
+        light = sum(sums) / sum(counts) if sum(counts) else None
+        gain = None
+        if counts[0] and counts[1]:
+            clip = [min(max(sums[i] / counts[i], 0.0), 1.0) for i in (0, 1)]
+            gain = light_gain(clip[0], clip[1])
+        self._ended_gain = gain
+        self._awaiting = self.evaluations
+        return WindowEnd(self.evaluations, self._window_start, t, light, gain)
+
+    def _hold(self, t: float, sensors: SensorReadings) -> TickOutput:
+        """Waiting for a mate: the last targets again, no window (one under way is dropped)."""
+        assert self._held is not None
+        abandoned = None
+        if self._window_start is not None and self._awaiting is None:
+            abandoned = self.evaluations
+            self._window_start = None
+            self._start_pending = self.learner is not None
+            self.brain.reset()
+        return TickOutput(self._held, self._led(t, sensors), window_abandoned=abandoned)
 
     def _led(self, t: float, sensors: SensorReadings) -> LifeLed:
         evaluating = self._window_start is not None and self._awaiting is None
         return self.life.tick(t, sensors.light, evaluating, self.best_fitness).led
 
     def fitness_of(
-        self, measurement: WindowMeasurement | None, light_mean: float | None
+        self,
+        measurement: WindowMeasurement | None,
+        light_mean: float | None,
+        gain: float | None = None,
     ) -> tuple[float | None, str]:
-        """The window's fitness (robot-baby mix), or None and the reason it is invalid."""
+        """The window's fitness (weighted mix with the configured light term), or None and the
+        reason it is invalid."""
         if measurement is None:
             return None, "no measurement from the tracking server"
         wanted = MIN_TRACKED_FRACTION * self.config.evaluation_time_s
         if measurement.duration_s < wanted:
             return None, f"tracked for {measurement.duration_s:.2f} s only (< {wanted:.2f} s)"
-        light = min(max(light_mean or 0.0, 0.0), 1.0)
+        term = gain if self.weights.light_term == "gain" else light_mean
+        light = min(max(term or 0.0, 0.0), 1.0)
         return self.weights.score(
             measurement.path_length_m, measurement.displacement_m, light
         ), "ok"
@@ -139,7 +180,7 @@ class RobotCore:
         """Tell the learner the window's fitness, switch to its next policy; the checkpoint."""
         if self.learner is None or self._awaiting != index:
             raise ValueError(f"RobotCore.complete: evaluation {index} is not awaited")
-        fitness, reason = self.fitness_of(measurement, light_mean)
+        fitness, reason = self.fitness_of(measurement, light_mean, self._ended_gain)
         self.learner.tell(fitness)
         self.evaluations += 1
         if fitness is None:

@@ -347,6 +347,8 @@ class FirmwareRun:
                 if out.window_started is not None:
                     worker.jobs.put(_Job("start", out.window_started))
                     log_event(logger, "window_start", index=out.window_started, t=round(t, 3))
+                if out.window_abandoned is not None:
+                    log_event(logger, "window_abandoned", index=out.window_abandoned, t=round(t, 3))
                 if out.window_end is not None:
                     worker.jobs.put(_Job("fetch", window=out.window_end))
                     log_event(

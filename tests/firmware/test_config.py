@@ -154,3 +154,24 @@ def test_config_for_body_refuses_too_many_hinges_for_pigpio() -> None:
         config_for_body(spider(3), "spider13", 1, servo_backend="pigpio")
     with pytest.raises(ConfigError, match="unknown field"):
         config_for_body(spider(), "spider9", 1, colour="red")
+
+
+def test_light_term_and_mate_wait_round_trip_and_default(tmp_path: Path) -> None:
+    config = parse_config(MINIMAL, "robot.toml")
+    assert config.fitness.light_term == "mean" and config.mating.wait_for_mate_s == 600.0
+    assert config.mating.light_hysteresis == 0.05
+    text = (
+        MINIMAL
+        + '\n[fitness]\nlight = 30.0\nlight_term = "gain"\n'
+        + "[mating]\nwait_for_mate_s = 90\nlight_hysteresis = 0.1\n"
+    )
+    changed = parse_config(text, "robot.toml")
+    assert changed.fitness.light_term == "gain" and changed.fitness.light == 30.0
+    assert changed.mating.wait_for_mate_s == 90.0 and changed.mating.light_hysteresis == 0.1
+    path = tmp_path / "robot.toml"
+    path.write_text(dump_config(changed))
+    assert load_config(path) == changed
+    with pytest.raises(ConfigError, match=r"fitness\.light_term: 'peak' is not one of"):
+        parse_config(MINIMAL + '\n[fitness]\nlight_term = "peak"\n', "robot.toml")
+    with pytest.raises(ConfigError, match=r"mating\.wait_for_mate_s: -1\.0 is outside"):
+        parse_config(MINIMAL + "\n[mating]\nwait_for_mate_s = -1\n", "robot.toml")

@@ -8,6 +8,7 @@ from firmware.learning.fitness import (
     ONLINE_LOCOMOTION,
     ROBOT_BABY,
     FitnessWeights,
+    light_gain,
     rlpower_reward,
     speed_m_s,
 )
@@ -50,3 +51,14 @@ def test_mix_rejects_impossible_measurements() -> None:
         ROBOT_BABY.score(-1.0, 0.0)
     with pytest.raises(ValueError, match="weight path"):
         FitnessWeights(path=float("inf"))
+
+
+def test_light_gain_rewards_getting_brighter_only() -> None:
+    assert light_gain(0.3, 0.5) == pytest.approx(0.2)
+    assert light_gain(0.5, 0.3) == 0.0  # walking away scores like standing (reward >= 0)
+    gain = FitnessWeights(light=30.0, light_term="gain")
+    assert gain.score(0.2, 0.1, light_gain(0.30, 0.35)) == pytest.approx(0.2 + 0.5 + 1.5)
+    with pytest.raises(ValueError, match="light_term 'peak'"):
+        FitnessWeights(light_term="peak")
+    with pytest.raises(ValueError, match="second_half_mean"):
+        light_gain(0.2, 1.2)
