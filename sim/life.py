@@ -8,11 +8,13 @@
    the arena's ArUco pipeline: sim.life_tracking).
 3. In the thesis habitat (3.0 x 2.2 m, walls, two red LEDs in a corner; sim.photocell for
    what the hat's photocell reads) each robot runs its firmware unchanged on the twin's buses
-   (sim.twin.FirmwareTwin): RL PoWER (Table 5.3 preset) over splines with the robot baby's
-   fitness (1 path + 5 displacement + 2 light) measured by the arena's HTTP API through the
-   firmware's TrackingClient; the life machine turns a robot fertile at 85 % light; the
-   firmware's mating agent (stepped in simulation time: sim.life_mating) does the signed UDP
-   handshake on loopback and uploads the genome to the arena's mating server.
+   (sim.twin.FirmwareTwin): RL PoWER (Table 5.3 preset) over splines with the fitness
+   1 path + 5 displacement + LIFE_LIGHT_WEIGHT * light gain (the demo's [fitness]; production's
+   robot.toml keeps the 2016 robot's mean light term) measured by the arena's HTTP API through
+   the firmware's TrackingClient; the life machine turns a robot fertile at 85 % light and it
+   stands still waiting for a mate (up to `wait_for_mate_s`); the firmware's mating agent
+   (stepped in simulation time: sim.life_mating) does the signed UDP handshake on loopback
+   and uploads the genome to the arena's mating server.
 4. The mating server makes the child; its build pack comes from GET /api/offspring/<id>/
    build.zip (production, run by the arena); the child is born into the twin with the pack's
    robot.toml and the new marker id, and learns for a while.
@@ -34,7 +36,14 @@ from typing import Any
 
 import numpy as np
 
-from firmware.config import LearnerConfig, PathsConfig, RobotConfig, load_config
+from firmware.config import (
+    DEFAULT_WAIT_FOR_MATE_S,
+    FitnessConfig,
+    LearnerConfig,
+    PathsConfig,
+    RobotConfig,
+    load_config,
+)
 from firmware.learning.base import Learner
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import JsonFormatter
@@ -57,14 +66,19 @@ PARENTS = ("listing-spider", "listing-gecko")
 # from the LEDs. The spider's first gaits walk backwards (towards its core's -x), so it
 # starts with its back to the LEDs; the gecko faces them.
 FAR_STARTS = {"listing-spider": (0.9, 0.9, -2.55), "listing-gecko": (1.4, 0.45, 0.84)}
-# `--start near` (tests only): 0.9-1.0 m from the LEDs, walking still needed.
-NEAR_STARTS = {"listing-spider": (2.05, 1.55, -2.55), "listing-gecko": (2.35, 1.2, 2.1)}
+# `--start near` (tests only): 0.9-1.0 m from the LEDs, walking still needed; headings as far.
+NEAR_STARTS = {"listing-spider": (2.05, 1.55, -2.55), "listing-gecko": (2.35, 1.2, 1.05)}
 CHILD_START = (0.8, 1.1, 0.0)
+CHILD_MIN_MOVE_M = 0.03  # the child must get at least this far from where it was born
 LED_CENTRE = (
     sum(led[0] for led in ARENA_LEDS) / len(ARENA_LEDS),
     sum(led[1] for led in ARENA_LEDS) / len(ARENA_LEDS),
 )
 FERTILE_RADIUS_M = 0.45  # where the photocell reads the 85 % threshold (the mating disc)
+# The demo's light term: the window's light gain (second half minus first half, >= 0). A
+# window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
+# makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
+LIFE_LIGHT_WEIGHT = 30.0
 
 
 @dataclass(frozen=True)
@@ -80,6 +94,8 @@ class LifeOptions:
     child_s: float = 60.0  # simulation time the child learns after its birth
     start: str = "far"
     full_render_every: int = 0
+    light_weight: float = LIFE_LIGHT_WEIGHT
+    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
 
     def __post_init__(self) -> None:
         if self.start not in ("far", "near"):
@@ -88,6 +104,10 @@ class LifeOptions:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} = {value} must be > 0")
+        for name in ("light_weight", "wait_for_mate_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} = {value} must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -114,6 +134,7 @@ class EvaluationPoint:
     path_m: float
     light: float | None
     distance_m: float  # from the LEDs' middle at the window's end
+    light_gain: float | None = None
 
 
 def distance_to_leds(x: float, y: float) -> float:
@@ -146,14 +167,21 @@ def life_config(
     peers: list[int],
     seed: int,
     evaluation_s: float,
+    light_weight: float = LIFE_LIGHT_WEIGHT,
+    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S,
 ) -> RobotConfig:
-    """A build pack's robot.toml pointed at the loopback arena and this run's files."""
+    """A build pack's robot.toml pointed at the loopback arena and this run's files, with the
+    demo's fitness (light gain) and mate wait."""
     mating = dataclasses.replace(
         pack_config.mating,
         port=port,
         peers=tuple(f"127.0.0.1:{p}" for p in peers),
         genome=genome_path,
         server_url="",
+        wait_for_mate_s=wait_for_mate_s,
+    )
+    fitness = FitnessConfig(
+        pack_config.fitness.path, pack_config.fitness.displacement, light_weight, "gain"
     )
     tracking = dataclasses.replace(pack_config.tracking, url=arena_url, timeout_s=10.0, retries=2)
     learner = LearnerConfig("rlpower", seed, dict(pack_config.learner.params))
@@ -165,6 +193,7 @@ def life_config(
     return pack_config.replace(
         tracking=tracking,
         mating=mating,
+        fitness=fitness,
         arena_key=arena_key,
         learner=learner,
         paths=paths,
@@ -282,6 +311,8 @@ class LifeRun:
             [p for n, p in ports.items() if n != name],
             self.options.seed * 10 + marker,
             self.options.evaluation_s,
+            self.options.light_weight,
+            self.options.wait_for_mate_s,
         )
         starts = FAR_STARTS if self.options.start == "far" else NEAR_STARTS
         pose = starts[name]
@@ -312,6 +343,14 @@ class LifeRun:
         if out.window_started is not None:
             feed.flush()
             r.tracking.start_window()
+        if out.window_abandoned is not None:
+            self.event(
+                t,
+                "waiting",
+                r.name,
+                f"stands still for a mate (up to {r.config.mating.wait_for_mate_s:.0f} s); "
+                f"window #{out.window_abandoned} dropped",
+            )
         r.agent.step(t)
         drained = list(r.agent.events.queue)  # what mating_step is about to hand the life machine
         mating_step(r.twin.core, r.learner, r.agent, r.logger)
@@ -356,10 +395,13 @@ class LifeRun:
                 0.0 if measurement is None else measurement.path_length_m,
                 end.light_mean,
                 distance_to_leds(fix.x, fix.y),
+                end.light_gain,
             )
             r.evaluations.append(point)
             fitness = "-" if point.fitness is None else f"{point.fitness:.3f}"
             light = "-" if point.light is None else f"{point.light:.2f}"
+            if point.light_gain is not None:
+                light += f" (gain {point.light_gain:+.2f})"
             self.event(
                 t,
                 "evaluation",
@@ -424,6 +466,8 @@ class LifeRun:
             [ports[n] for n in PARENTS],
             self.options.seed * 10 + pack_config.marker_id,
             self.options.evaluation_s,
+            self.options.light_weight,
+            self.options.wait_for_mate_s,
         )
         robot = TwinRobot(
             genome,
@@ -474,6 +518,7 @@ class LifeRun:
                 for name in PARENTS:
                     self.robots.append(self._parent(name, markers[name], world, arena, ports))
                 self._live(world, arena, feed, ports)
+                self._check_child_moved()
                 feed.flush()
                 if isinstance(feed, CameraFeed):
                     self.camera_detection = feed.detection_rate
@@ -481,6 +526,18 @@ class LifeRun:
             for r in self.robots:
                 r.agent.close()
         return 0 if self.failure is None else 1
+
+    def _check_child_moved(self) -> None:
+        child = self.child_robot
+        if self.failure is not None or child is None:
+            return
+        fix = child.robot.fix(0.0)
+        moved = math.hypot(fix.x - child.start_fix.x, fix.y - child.start_fix.y)
+        if moved < CHILD_MIN_MOVE_M:
+            self.failure = (
+                f"the child {child.name} moved only {moved:.3f} m "
+                f"(< {CHILD_MIN_MOVE_M} m) in its {self.options.child_s:.0f} s"
+            )
 
     def _live(
         self, world: World, arena: ArenaProcess, feed: GroundTruthFeed, ports: dict[str, int]
@@ -504,7 +561,8 @@ class LifeRun:
                 self.say(
                     f"[sim {world.time:7.1f} s | wall {self.wall():6.1f} s] "
                     + "; ".join(
-                        f"{r.name} {r.state} {distance_to_leds(*_xy(r)):.2f} m from the LEDs"
+                        f"{r.name} {r.state} at ({_xy(r)[0]:.2f}, {_xy(r)[1]:.2f}) "
+                        f"{distance_to_leds(*_xy(r)):.2f} m from the LEDs"
                         for r in self.robots
                     )
                 )

@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from firmware.config import DEFAULT_WAIT_FOR_MATE_S
+
 DEFAULT_OUT = Path("life-out")
 
 
@@ -16,6 +18,13 @@ def _seconds(text: str) -> float:
     value = float(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text}: must be a number >= 0")
     return value
 
 
@@ -66,6 +75,19 @@ def register(sub: Any) -> None:
         default=0,
         help="camera: re-render the whole scene every N frames (0: markers on a rendered arena)",
     )
+    life.add_argument(
+        "--light-weight",
+        type=_non_negative,
+        default=None,
+        help="weight of the light gain in the fitness (default: sim.life.LIFE_LIGHT_WEIGHT, 30)",
+    )
+    life.add_argument(
+        "--wait-for-mate",
+        type=_non_negative,
+        default=DEFAULT_WAIT_FOR_MATE_S,
+        help="simulated seconds a fertile robot stands still for a mate "
+        f"(default {DEFAULT_WAIT_FOR_MATE_S:g}; 0: it keeps walking)",
+    )
     life.set_defaults(func=cmd_life)
 
 
@@ -84,6 +106,8 @@ def cmd_life(args: argparse.Namespace) -> int:
         child_s=args.child_seconds,
         start=args.start,
         full_render_every=max(0, args.full_render_every),
+        wait_for_mate_s=args.wait_for_mate,
+        **({} if args.light_weight is None else {"light_weight": args.light_weight}),
     )
     run = LifeRun(options, lambda line: print(line, flush=True))
     status = run.run()

@@ -5,9 +5,14 @@ cell's resistance falls as a power of the irradiance, R ~ E^-gamma (gamma about 
 divider's normalised reading is E^gamma / (E^gamma + E_half^gamma): a sigmoid in log E that
 spans the arena instead of the bare inverse-square falloff, which is flat (a few percent)
 everywhere but within centimetres of the LEDs. E is the sum over LEDs of
-max(0, cos theta) / d^2 (m^-2). `PhotocellModel.for_fertile_radius` picks E_half so that
-a sensor on a core lid reads `threshold` (the thesis' 85 % of the maximum, the maximum being
-the reading at the LEDs) at a given floor distance from the nearest LED.
+response(theta) / d^2 (m^-2). The cell looks up through the core's translucent lid, which
+diffuses: its angular response is the cardioid (1 + cos theta) / 2 rather than a bare
+cosine. The arena's LEDs are only 0.14 m above a lid, a few degrees above its horizon from
+metres away, so a bare cosine would read ambient whenever the core tilts a few degrees away
+from them (gait rocking): the reading would follow the tilt, not the distance.
+`PhotocellModel.for_fertile_radius` picks E_half so that a sensor on a core lid reads
+`threshold` (the thesis' 85 % of the maximum, the maximum being the reading at the LEDs) at
+a given floor distance from the LEDs' middle.
 """
 
 from __future__ import annotations
@@ -25,7 +30,8 @@ SENSOR_HEIGHT_M = 0.06  # a core lid's photocell above the floor
 
 
 def irradiance(leds: tuple[Vec3, ...], point: Vec3, facing: Vec3) -> float:
-    """Sum over LEDs of max(0, cos theta) / d^2 at a sensor (m^-2, LEDs of unit intensity)."""
+    """Sum over LEDs of (1 + cos theta) / 2 / d^2 at a sensor behind a diffusing lid (m^-2,
+    LEDs of unit intensity)."""
     px, py, pz = point
     fx, fy, fz = facing
     norm = max(math.sqrt(fx * fx + fy * fy + fz * fz), 1e-12)
@@ -34,8 +40,7 @@ def irradiance(leds: tuple[Vec3, ...], point: Vec3, facing: Vec3) -> float:
         dx, dy, dz = lx - px, ly - py, lz - pz
         distance = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-3)
         cosine = (fx * dx + fy * dy + fz * dz) / (norm * distance)
-        if cosine > 0.0:
-            total += cosine / (distance * distance)
+        total += 0.5 * (1.0 + cosine) / (distance * distance)
     return total
 
 
