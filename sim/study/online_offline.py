@@ -1,7 +1,8 @@
 """Study `online-offline` (thesis ch. 3): offline (15+15), (15+1) and online evolution.
 
 Scenarios (one task = one scenario, one repetition; a repetition's seed is shared by the
-scenarios, so they start from the same random population):
+scenarios, so the offline ones start from the same random robots; the online one draws
+birth spots from the same stream, so its founders differ):
 - `offline-15+15`: generations of 15 children, survivors = the 15 fittest of 30;
 - `offline-15+1`: one child at a time, survivors = the 15 fittest of 16;
 - `online`: every robot in one world, fitness continuously over the last 12 s, a birth
