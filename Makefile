@@ -9,7 +9,7 @@ EXTRAS := robot,yaml,arena,production,sim,dev
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo genome-demo test lint typecheck pytest bench venv clean
+.PHONY: demo genome-demo test lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -36,7 +36,18 @@ $(SLIC3R):
 	$(SUDO) apt-get update
 	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends slic3r
 
-pytest: $(STAMP) $(CHROMIUM) $(SLIC3R)
+# The hat PCB test runs KiCad 9's ERC/DRC (kicad-cli from Debian bookworm-backports, once).
+KICAD_CLI := /usr/bin/kicad-cli
+BACKPORTS := /etc/apt/sources.list.d/bookworm-backports.list
+define install_kicad
+	echo 'deb http://deb.debian.org/debian bookworm-backports main' | $(SUDO) tee $(BACKPORTS) >/dev/null
+	$(SUDO) apt-get update
+	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends -t bookworm-backports kicad
+endef
+$(KICAD_CLI):
+	$(install_kicad)
+
+pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 	$(VENV)/bin/pytest -n 2
 
 test: lint typecheck pytest
@@ -55,3 +66,33 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) demo-out genome-demo-out .mypy_cache .pytest_cache .ruff_cache
+
+# The robot hat (hardware/hat-pcb): ERC + DRC with zero errors, then fabrication outputs in fab/.
+HAT := hardware/hat-pcb
+HAT_SCH := $(HAT)/robot-hat.kicad_sch
+HAT_PCB := $(HAT)/robot-hat.kicad_pcb
+HAT_FAB := $(HAT)/fab
+kicad9:
+	@kicad-cli version 2>/dev/null | grep -q '^9\.' || $(MAKE) --no-print-directory kicad-install
+
+kicad-install:
+	$(install_kicad)
+
+hardware: kicad9
+	mkdir -p $(HAT_FAB)
+	kicad-cli sch erc --severity-error --exit-code-violations -o $(HAT_FAB)/erc.rpt $(HAT_SCH)
+	kicad-cli pcb drc --severity-error --exit-code-violations --schematic-parity -o $(HAT_FAB)/drc.rpt $(HAT_PCB)
+	kicad-cli pcb export gerbers -l F.Cu,B.Cu,F.Paste,F.SilkS,B.SilkS,F.Mask,B.Mask,Edge.Cuts -o $(HAT_FAB)/gerbers/ $(HAT_PCB)
+	kicad-cli pcb export drill --format excellon --generate-map --map-format gerberx2 -o $(HAT_FAB)/gerbers/ $(HAT_PCB)
+	kicad-cli sch export bom --fields 'Reference,Value,Footprint,Note,$${QUANTITY}' \
+		--labels 'Refs,Value,Footprint,Note,Qty' --group-by 'Value,Footprint' -o $(HAT_FAB)/bom.csv $(HAT_SCH)
+	kicad-cli pcb export pos --format csv --units mm --side front -o $(HAT_FAB)/positions.csv $(HAT_PCB)
+	kicad-cli sch export pdf -o $(HAT_FAB)/robot-hat-schematic.pdf $(HAT_SCH)
+	kicad-cli pcb render --side top --quality basic -w 1600 -h 1400 -o $(HAT_FAB)/robot-hat-top.png $(HAT_PCB)
+	kicad-cli pcb render --side bottom --quality basic -w 1600 -h 1400 -o $(HAT_FAB)/robot-hat-bottom.png $(HAT_PCB)
+	$(PYTHON) -m zipfile -c $(HAT_FAB)/robot-hat-gerbers.zip $(HAT_FAB)/gerbers/
+	@echo "fabrication files in $(HAT_FAB)/"
+
+# Regenerate the hat's KiCad files from hardware/hat (deterministic; routing takes a minute or two).
+hardware-generate: $(STAMP) kicad9
+	$(PY) $(HAT)/generate.py
