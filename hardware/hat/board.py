@@ -6,6 +6,7 @@ import itertools
 import math
 import uuid
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from hardware.hat.circuit import GND, V3V3, V5, VBAT, VSERVO, Circuit
 from hardware.hat.footprints import (
@@ -49,16 +50,18 @@ SIGNAL = 0.2
 TAP = 0.2
 STITCH_PITCH = 2.5
 ROUTE_SEED = 2
-NET_WIDTHS = {
-    "VBAT_IN": 1.5,
-    "VBAT_FUSED": 1.5,
-    "VBAT_PROT": 1.5,
-    VBAT: 1.5,
-    VSERVO: 1.5,
-    V5: 1.0,
-    GND: 0.4,
-    V3V3: 0.3,
-}
+NET_WIDTHS = MappingProxyType(
+    {
+        "VBAT_IN": 1.5,
+        "VBAT_FUSED": 1.5,
+        "VBAT_PROT": 1.5,
+        VBAT: 1.5,
+        VSERVO: 1.5,
+        V5: 1.0,
+        GND: 0.4,
+        V3V3: 0.3,
+    }
+)
 POWER_ORDER = ("VBAT_IN", "VBAT_FUSED", "VBAT_PROT", VSERVO, VBAT, V5)
 LAYER_NAMES = {TOP: "F.Cu", BOTTOM: "B.Cu"}
 
@@ -323,6 +326,8 @@ def _top_footprint(
         property_sexpr("Reference", ref, fp.ref_at, "F.SilkS", fp.hide_ref, owner, rot),
         property_sexpr("Value", part.value, (0, 0), "F.Fab", True, owner, rot),
         property_sexpr("Footprint", fp.lib_id, (0, 0), "F.Fab", True, owner, rot),
+        property_sexpr("Datasheet", "", (0, 0), "F.Fab", True, owner, rot),
+        property_sexpr("Description", fp.description, (0, 0), "F.Fab", True, owner, rot),
         [Sym("path"), "/" + symbol_uuid(ref)],
         [Sym("sheetname"), "/"],
         [Sym("sheetfile"), f"{PROJECT}.kicad_sch"],

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import MappingProxyType
 
 from hardware.hat.board import board_text, route_board
 from hardware.hat.circuit import Circuit, build_circuit
@@ -17,7 +18,7 @@ DATE = "2025-01-01"
 TRACK = 0.2
 CLEARANCE = 0.2
 # Purely cosmetic checks relaxed (documented in the README); every electrical rule stays an error.
-SEVERITY_CHANGES = {"silk_overlap": "ignore", "silk_over_copper": "ignore"}
+SEVERITY_CHANGES = MappingProxyType({"silk_overlap": "ignore", "silk_over_copper": "ignore"})
 
 
 def project_json() -> dict[str, object]:
@@ -26,7 +27,7 @@ def project_json() -> dict[str, object]:
         "board": {
             "design_settings": {
                 "defaults": {"board_outline_line_width": 0.1, "copper_line_width": 0.2},
-                "rule_severities": SEVERITY_CHANGES,
+                "rule_severities": dict(SEVERITY_CHANGES),
                 "rules": {
                     "min_clearance": CLEARANCE,
                     "min_track_width": TRACK,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import uuid
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from hardware.hat.circuit import Circuit, Part
 from hardware.hat.sexpr import SExpr, Sym, dumps
@@ -16,15 +17,17 @@ STUB = 2 * GRID
 CHAR = 1.27 * 0.8
 PAPERS = (("A3", 420.0, 297.0), ("A2", 594.0, 420.0), ("A1", 841.0, 594.0))
 MARGIN = 15.24
-SECTION_TITLES = {
-    "header": "Raspberry Pi header",
-    "power": "Battery input, protection, switch, buck modules, battery sense",
-    "servos": "PCA9685 servo driver, 16 servo headers, direct-GPIO jumpers",
-    "sensors": "MPU-6050 IMU, PCF8591 ADC (photocell, battery), light sensor connector",
-    "led": "RGB status LED (common anode, active low)",
-    "eeprom": "HAT ID EEPROM",
-    "mechanical": "Mounting holes",
-}
+SECTION_TITLES = MappingProxyType(
+    {
+        "header": "Raspberry Pi header",
+        "power": "Battery input, protection, switch, buck modules, battery sense",
+        "servos": "PCA9685 servo driver, 16 servo headers, direct-GPIO jumpers",
+        "sensors": "MPU-6050 IMU, PCF8591 ADC (photocell, battery), light sensor connector",
+        "led": "RGB status LED (common anode, active low)",
+        "eeprom": "HAT ID EEPROM",
+        "mechanical": "Mounting holes",
+    }
+)
 
 
 def _uid(*parts: object) -> str:
