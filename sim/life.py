@@ -68,13 +68,19 @@ PARENTS = ("listing-spider", "listing-gecko")
 FAR_STARTS = {"listing-spider": (0.9, 0.9, -2.55), "listing-gecko": (1.4, 0.45, 0.84)}
 # `--start near` (tests only): 0.9-1.0 m from the LEDs, walking still needed; headings as far.
 NEAR_STARTS = {"listing-spider": (2.05, 1.55, -2.55), "listing-gecko": (2.35, 1.2, 1.05)}
+# `--start mating-area`: both parents start inside the mating area, as if they had walked there
+# (the walk is skipped and the run says so): the demo of mature life, mating and birth.
+MATING_AREA_STARTS = {"listing-spider": (2.6, 1.45, 2.2), "listing-gecko": (2.2, 1.85, -0.6)}
+STARTS = {"far": FAR_STARTS, "near": NEAR_STARTS, "mating-area": MATING_AREA_STARTS}
 CHILD_START = (0.8, 1.1, 0.0)
 CHILD_MIN_MOVE_M = 0.03  # the child must get at least this far from where it was born
 LED_CENTRE = (
     sum(led[0] for led in ARENA_LEDS) / len(ARENA_LEDS),
     sum(led[1] for led in ARENA_LEDS) / len(ARENA_LEDS),
 )
-FERTILE_RADIUS_M = 0.45  # where the photocell reads the 85 % threshold (the mating disc)
+# Where the photocell reads the 85 % threshold: the mating area, big enough for two robots of
+# about 0.5 m across in the corner.
+FERTILE_RADIUS_M = 0.7
 # The demo's light term: the window's light gain (second half minus first half, >= 0). A
 # window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
 # makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
@@ -98,8 +104,8 @@ class LifeOptions:
     wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
 
     def __post_init__(self) -> None:
-        if self.start not in ("far", "near"):
-            raise ValueError(f"start {self.start!r} is not one of far, near")
+        if self.start not in STARTS:
+            raise ValueError(f"start {self.start!r} is not one of {', '.join(STARTS)}")
         for name in ("budget_s", "max_sim_s", "evaluation_s", "child_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -255,6 +261,7 @@ class LifeRun:
         self.out = options.out
         self.events: list[LifeEvent] = []
         self.robots: list[TwinRobot] = []
+        self.child_moved_m: float | None = None
         self.started = time.monotonic()
         self.child: dict[str, Any] | None = None
         self.child_pack: Path | None = None
@@ -314,8 +321,7 @@ class LifeRun:
             self.options.light_weight,
             self.options.wait_for_mate_s,
         )
-        starts = FAR_STARTS if self.options.start == "far" else NEAR_STARTS
-        pose = starts[name]
+        pose = STARTS[self.options.start][name]
         robot = TwinRobot(
             genome,
             config,
@@ -441,7 +447,10 @@ class LifeRun:
             f"({', '.join(document.get('operations', []))})",
         )
         packs = self.out / "build-packs"
-        arena.client.build_pack(child_id, packs)
+        # The newborn gets the next free marker (the parents have 1 and 2).
+        marker = max(r.marker for r in self.robots) + 1
+        arena.client.register_robot(marker, name)
+        arena.client.build_pack(child_id, packs, marker)
         self.child_pack = packs / name
         pack_config = load_config(self.child_pack / "robot.toml")
         self.event(
@@ -529,11 +538,12 @@ class LifeRun:
 
     def _check_child_moved(self) -> None:
         child = self.child_robot
-        if self.failure is not None or child is None:
+        if child is None:
             return
         fix = child.robot.fix(0.0)
         moved = math.hypot(fix.x - child.start_fix.x, fix.y - child.start_fix.y)
-        if moved < CHILD_MIN_MOVE_M:
+        self.child_moved_m = moved  # kept: the world is gone when the report is written
+        if self.failure is None and moved < CHILD_MIN_MOVE_M:
             self.failure = (
                 f"the child {child.name} moved only {moved:.3f} m "
                 f"(< {CHILD_MIN_MOVE_M} m) in its {self.options.child_s:.0f} s"

@@ -213,9 +213,13 @@ class ArenaClient:
         found: dict[str, Any] = self.get(f"/api/offspring/{child_id}")
         return found
 
-    def build_pack(self, child_id: int, folder: Path) -> list[Path]:
-        """GET /api/offspring/<id>/build.zip and unpack it into `folder`."""
-        raw = self._call("GET", f"/api/offspring/{child_id}/build.zip")
+    def register_robot(self, marker: int, name: str) -> None:
+        """PUT /api/robots/<marker> (admin): make a newborn known to the tracker by name."""
+        self._call("PUT", f"/api/robots/{marker}", {"name": name}, self.keys.admin)
+
+    def build_pack(self, child_id: int, folder: Path, marker: int) -> list[Path]:
+        """GET /api/offspring/<id>/build.zip for this marker and unpack it into `folder`."""
+        raw = self._call("GET", f"/api/offspring/{child_id}/build.zip?marker={marker}")
         folder.mkdir(parents=True, exist_ok=True)
         with zipfile.ZipFile(io.BytesIO(raw)) as archive:
             names = archive.namelist()

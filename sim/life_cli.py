@@ -65,9 +65,10 @@ def register(sub: Any) -> None:
     )
     life.add_argument(
         "--start",
-        choices=("far", "near"),
+        choices=("far", "near", "mating-area"),
         default="far",
-        help="far: > 2 m from the LEDs (default); near: about 1 m (shortened tests only)",
+        help="far: > 2 m from the LEDs (default); near: about 1 m (shortened tests); "
+        "mating-area: both parents start in the mating area (the walk there is skipped)",
     )
     life.add_argument(
         "--full-render-every",

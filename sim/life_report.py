@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -115,9 +114,8 @@ def summary_lines(run: LifeRun, plot: Path | None) -> list[str]:
         for colour, sources in h.get("sources", {}).items():
             lines.append(f"      {colour}: from {', '.join(sources) or 'new (mutation or core)'}")
         child = run.child_robot
-        if child is not None:
-            fix = child.robot.fix(0.0)
-            moved = math.hypot(fix.x - child.start_fix.x, fix.y - child.start_fix.y)
+        moved = run.child_moved_m
+        if child is not None and moved is not None:
             lines.append(
                 f"  the child moved {moved:.2f} m in its first {run.sim_s - child.born_s:.0f} s "
                 f"({len(child.evaluations)} evaluations)"
@@ -136,12 +134,7 @@ def summary_json(run: LifeRun, plot: Path | None) -> dict[str, Any]:
     """The last line of `--json`."""
     child = run.child or {}
     child_robot = run.child_robot
-    moved = None
-    if child_robot is not None:
-        fix = child_robot.robot.fix(0.0)
-        moved = round(
-            math.hypot(fix.x - child_robot.start_fix.x, fix.y - child_robot.start_fix.y), 4
-        )
+    moved = None if run.child_moved_m is None else round(run.child_moved_m, 4)
     h = heredity(run)
     return {
         "ok": run.failure is None,

@@ -8,6 +8,7 @@ the child) is another, so a crash in between leaves two stored halves and no res
 
 from __future__ import annotations
 
+import json
 import sqlite3
 import threading
 from dataclasses import dataclass
@@ -76,7 +77,7 @@ _OFFSPRING = "id, pair, name, genome, parent_a, parent_b, seed, operations, gene
 
 
 def _offspring(row: tuple[object, ...]) -> OffspringRow:
-    ops = str(row[7])
+    ops = json.loads(str(row[7]))
     return OffspringRow(
         int(str(row[0])),
         str(row[1]),
@@ -85,7 +86,7 @@ def _offspring(row: tuple[object, ...]) -> OffspringRow:
         int(str(row[4])),
         int(str(row[5])),
         int(str(row[6])),
-        tuple(ops.split(" ")) if ops else (),
+        tuple(str(op) for op in ops),
         int(str(row[8])),
         float(str(row[9])),
     )
@@ -209,7 +210,7 @@ class MatingStore:
                             parents[0],
                             parents[1],
                             seed,
-                            " ".join(child.operations),
+                            json.dumps(list(child.operations)),
                             child.generation,
                             now,
                         ),
