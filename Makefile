@@ -52,9 +52,18 @@ pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 
 test: lint typecheck pytest
 
-# The whole life cycle in the twin (python -m sim life): see README.md.
+# The life cycle in the twin (python -m sim life): see README.md. The parents start in the
+# mating area: learned gaits do not yet bring both there in time (`make demo-walk` tries).
 demo: $(STAMP)
-	$(PY) -m sim life --out demo-out
+	$(PY) -m sim life --start mating-area --seed 2 --out demo-out
+
+demo-walk: $(STAMP)
+	$(PY) -m sim life --out demo-walk-out
+
+# Both thesis studies at ci scale (a few minutes on 2 cores); results in study-ci/.
+studies-ci: $(STAMP)
+	$(PY) -m sim study rlpower --scale ci --out study-ci/rlpower
+	$(PY) -m sim study online-offline --scale ci --out study-ci/online-offline
 
 genome-demo: $(STAMP)
 	$(PY) -m genome.demo --out genome-demo-out

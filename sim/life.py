@@ -258,7 +258,7 @@ class LifeRun:
     def __init__(self, options: LifeOptions, say: Callable[[str], None] = print) -> None:
         self.options = options
         self.say = say
-        self.out = options.out
+        self.out = options.out.resolve()
         self.events: list[LifeEvent] = []
         self.robots: list[TwinRobot] = []
         self.child_moved_m: float | None = None

@@ -149,7 +149,7 @@ def get_build_pack(child_id: int) -> Response:
                             archive.write(path, Path(row.name) / path.relative_to(folder))
                 shutil.move(partial, target)
     return send_file(
-        target,
+        target.resolve(),  # Flask resolves relative paths against the app, not the cwd
         mimetype="application/zip",
         as_attachment=True,
         download_name=f"{row.name}-marker-{marker}.zip",
