@@ -75,8 +75,10 @@ def test_urdf_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 def test_bench_json_last_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--json", "--seconds", "1", "--crowd-seconds", "0.2"]) == 0
     result = json.loads(capsys.readouterr().out.splitlines()[-1])
-    for key in ("rtf_firmware", "rtf_direct", "rtf_30_robots", "memory_per_robot_mb"):
+    for key in ("rtf_firmware", "rtf_direct", "rtf_30_robots"):
         assert result[key] > 0
+    # Memory growth can be 0 in a test worker that already holds freed memory from other tests.
+    assert result["memory_per_robot_mb"] >= 0
 
 
 def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
