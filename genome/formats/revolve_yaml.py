@@ -381,6 +381,8 @@ def write_revolve_yaml(genome: Genome) -> str:
         tol["lineage"] = lineage_to_data(genome.lineage)
     if tol:
         doc["tol"] = tol
+    # ASCII output with escapes: PyYAML's unicode mode writes NEL/LS/PS inside quoted scalars
+    # as line breaks, which read back as spaces.
     return yaml.safe_dump(
-        doc, sort_keys=False, default_flow_style=False, allow_unicode=True, explicit_start=True
+        doc, sort_keys=False, default_flow_style=False, allow_unicode=False, explicit_start=True
     )

@@ -288,3 +288,16 @@ def test_random_edits_give_a_genome_or_a_file_error_with_a_line(data: st.DataObj
         assert err.line <= text.count("\n") + 2
     else:
         assert parsed.genome.body.root.id
+
+
+def test_unicode_line_breaks_in_brain_strings_survive() -> None:
+    # Found by hypothesis: NEL, LS and PS came back as spaces when PyYAML wrote unicode.
+    from genome.body import Body, Part
+    from genome.formats.revolve_yaml import parse_revolve_yaml, write_revolve_yaml
+    from genome.genome import Genome
+    from genome.parts import PartType
+
+    brain = {"note": "a\x85b\u2028c\u2029d é"}
+    genome = Genome(Body(Part("E0", PartType.CORE)), brain=brain)
+    again = parse_revolve_yaml(write_revolve_yaml(genome)).genome
+    assert again.brain == brain
