@@ -9,7 +9,7 @@ EXTRAS := robot,yaml,arena,production,sim,dev,cluster
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo genome-demo test lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
+.PHONY: demo demo-camera genome-demo studies-ci test lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
 
 $(STAMP): pyproject.toml constraints.txt Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -52,13 +52,14 @@ pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 
 test: lint typecheck pytest
 
-# The life cycle in the twin (python -m sim life): see README.md. The parents start in the
-# mating area: learned gaits do not yet bring both there in time (`make demo-walk` tries).
+# The life cycle in the twin (python -m sim life), see README.md: ground-truth tracking
+# (--fast) and seed 2, a seed whose parents both learn to reach the LEDs within the budget.
 demo: $(STAMP)
-	$(PY) -m sim life --start mating-area --seed 2 --out demo-out
+	$(PY) -m sim life --fast --seed 2 --out demo-out
 
-demo-walk: $(STAMP)
-	$(PY) -m sim life --out demo-walk-out
+# The same life with the ArUco camera pipeline in the loop (slower; other learning paths).
+demo-camera: $(STAMP)
+	$(PY) -m sim life --seed 2 --out demo-camera-out
 
 # Both thesis studies at ci scale (a few minutes on 2 cores); results in study-ci/.
 studies-ci: $(STAMP)
