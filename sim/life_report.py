@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from genome.body import Body
-from sim.life import LifeRun
+from sim.life import FERTILE_RADIUS_M, LifeRun
 
 
 def colour_counts(body: Body) -> dict[str, int]:
@@ -51,11 +51,11 @@ def learning_plot(run: LifeRun, path: Path) -> Path:
         if e.kind in ("fertile", "child"):
             bottom.axvline(e.t / 60, color="grey", lw=0.8, ls="--")
             bottom.annotate(f"{e.robot} {e.kind}", (e.t / 60, 0.1), rotation=90, fontsize=7)
-    top.set_ylabel("fitness (1 path + 5 displ. + 2 light)")
+    top.set_ylabel(f"fitness (1 path + 5 displ. + {run.options.light_weight:g} light gain)")
     top.set_title("RL PoWER on board, fitness from the arena's tracking API")
     bottom.set_ylabel("distance to the LEDs (m)")
     bottom.set_xlabel("simulation time (min)")
-    bottom.axhline(0.45, color="red", lw=0.8)
+    bottom.axhline(FERTILE_RADIUS_M, color="red", lw=0.8, label="mating area")
     for axes in (top, bottom):
         axes.grid(alpha=0.3)
         axes.legend(fontsize=8)
