@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,14 +47,14 @@ class CaptureSettings:
     fourcc: str | None = "MJPG"  # USB cameras need MJPG for 1080p at 30+ fps
 
 
-class FrameSource:
+class FrameSource(ABC):
     """Base of the sources: iteration yields frames until the source ends."""
 
     name: str = "source"
 
+    @abstractmethod
     def read(self) -> Frame | None:
         """The next frame, or None at the end."""
-        raise NotImplementedError
 
     def close(self) -> None:
         """Release the device or file."""
