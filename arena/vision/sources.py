@@ -56,7 +56,7 @@ class FrameSource(ABC):
     def read(self) -> Frame | None:
         """The next frame, or None at the end."""
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - sources without a device have nothing to release
         """Release the device or file."""
 
     def __iter__(self) -> Iterator[Frame]:
