@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import struct
 from collections.abc import Iterator
@@ -84,8 +85,14 @@ def test_malformed_requests_close_the_connection_and_the_server_lives_on(
     tracker.ingest([Fix(4, 1.0, 0.5, 0.0, 0.0)])
     with connect(server) as sock:
         sock.sendall(request_bytes)
-        sock.shutdown(socket.SHUT_WR)
-        assert sock.recv(16) == b""
+        # The server may already have closed on a bad command word: then shutdown fails.
+        with contextlib.suppress(OSError):
+            sock.shutdown(socket.SHUT_WR)
+        try:
+            answer = sock.recv(16)
+        except ConnectionResetError:
+            answer = b""
+        assert answer == b""
     with connect(server) as sock:
         assert ask(sock, 3, 4, reply="!ffi") == (1.0, 0.5, 0)
 
