@@ -16,7 +16,8 @@ from genome.validation import Limits
 
 _DIR = Path(__file__).resolve().parent
 
-_NAMES: tuple[str, ...] = (
+# The twelve robots of the RL PoWER study, thesis ch. 4 (Figure 4.1, Table 4.3).
+CH4_SUITE: tuple[str, ...] = (
     "spider9",
     "spider13",
     "spider17",
@@ -29,10 +30,8 @@ _NAMES: tuple[str, ...] = (
     "babyA",
     "babyB",
     "babyC",
-    "listing-spider",
-    "listing-gecko",
-    "listing-child",
 )
+_NAMES: tuple[str, ...] = (*CH4_SUITE, "listing-spider", "listing-gecko", "listing-child")
 
 # The large ch. 4 robots exceed Table 3.1 (up to 33 parts, 16 servos): they are checked
 # against ch. 10's 50-part limit and the hat's 16 servo channels instead.

@@ -24,26 +24,14 @@ from firmware.brains.spline import SplineBrain, SplinePolicy
 from firmware.learning.fitness import rlpower_reward
 from firmware.learning.rlpower import VARIANTS, RLPower, RLPowerConfig
 from genome.formats import read_genome
+from genome.zoo import CH4_SUITE
 from sim.physics import DEFAULT_PHYSICS
 from sim.stability import SimulationError
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.tasks import Task, TaskResult
 from sim.world import World
 
-ZOO_SUITE = (
-    "spider9",
-    "spider13",
-    "spider17",
-    "gecko7",
-    "gecko12",
-    "gecko17",
-    "snake5",
-    "snake7",
-    "snake9",
-    "babyA",
-    "babyB",
-    "babyC",
-)
+ZOO_SUITE = CH4_SUITE
 KEYS = (
     "robots",
     "algorithms",
