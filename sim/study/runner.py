@@ -2,21 +2,24 @@
 
 Progress goes to stderr, one line per finished task (done/total, rate, time left).
 `max_tasks` stops after that many new tasks (what an interrupted run leaves behind).
+A study with a `followup` step gets more tasks made from finished results (e.g. evaluate
+what the first tasks learned): the runner asks again after each round until nothing is new.
 """
 
 from __future__ import annotations
 
+import itertools
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from sim.study.backends import make_backend
 from sim.study.config import config_path, load_scale
 from sim.study.store import ResultStore
-from sim.study.studies import study_definition
-from sim.study.tasks import TaskResult
+from sim.study.studies import StudyDefinition, study_definition
+from sim.study.tasks import Task, TaskResult
 
 DEFAULT_OUT = Path("study-out")
 
@@ -57,44 +60,59 @@ def run_study(
     definition = study_definition(study)
     path = config_file if config_file is not None else config_path(study)
     params = definition.parse(load_scale(path, study, scale))
-    tasks = definition.tasks(params)
     folder = out if out is not None else DEFAULT_OUT / f"{study}-{scale}"
     database = folder / "results.sqlite"
+    label = f"[{study} {scale}]"
     with ResultStore(database, study, scale, params) as store:
-        done = store.finished()
-        pending = [t for t in tasks if t.task_id not in done]
-        resumed = len(tasks) - len(pending)
-        if max_tasks is not None:
-            pending = pending[:max_tasks]
-        label = f"[{study} {scale}]"
-        print(
-            f"{label} {len(tasks)} tasks, {resumed} already done, running {len(pending)} "
-            f"on {backend}",
-            file=progress,
-            flush=True,
-        )
-        seeds = {t.task_id: t.seed for t in tasks}
+        results: dict[str, TaskResult] = store.results()
+        stored_before = set(results)
         new = 0
-        if pending:
-            runner = make_backend(backend, workers, address)
-            start = time.perf_counter()
-            try:
-                for result in runner.run(pending):
+        runner = None
+        try:
+            for round_number in itertools.count():
+                tasks = _known_tasks(definition, params, results)
+                pending = [t for t in tasks if t.task_id not in results]
+                done = len(tasks) - len(pending)
+                if max_tasks is not None:
+                    pending = pending[: max(0, max_tasks - new)]
+                if round_number == 0:
+                    print(
+                        f"{label} {len(tasks)} tasks, {done} already done, "
+                        f"running {len(pending)} on {backend}",
+                        file=progress,
+                        flush=True,
+                    )
+                elif pending:
+                    print(
+                        f"{label} {len(pending)} follow-up tasks from finished results "
+                        f"({len(tasks)} tasks now)",
+                        file=progress,
+                        flush=True,
+                    )
+                if not pending:
+                    break
+                if runner is None:
+                    runner = make_backend(backend, workers, address)
+                seeds = {t.task_id: t.seed for t in pending}
+                start = time.perf_counter()
+                for count, result in enumerate(runner.run(pending), start=1):
                     store.add(seeds[result.task_id], result)
                     new += 1
+                    done += 1
                     elapsed = time.perf_counter() - start
-                    left = elapsed / new * (len(pending) - new)
-                    finished = resumed + new
+                    left = elapsed / count * (len(pending) - count)
                     print(
-                        f"{label} {finished}/{len(tasks)} ({100 * finished / len(tasks):.0f} %) "
+                        f"{label} {done}/{len(tasks)} ({100 * done / len(tasks):.0f} %) "
                         f"{result.task_id} {result.wall_s:.1f} s | elapsed {_clock(elapsed)} "
                         f"left ~{_clock(left)}",
                         file=progress,
                         flush=True,
                     )
-            finally:
+                results = store.results()  # as stored: what a resumed run would see
+        finally:
+            if runner is not None:
                 runner.close()
-        results: dict[str, TaskResult] = store.results()
+    resumed = len(stored_before & {t.task_id for t in tasks})
     complete = all(t.task_id in results for t in tasks)
     report = None
     if complete:
@@ -107,3 +125,14 @@ def run_study(
             flush=True,
         )
     return StudyOutcome(database, report, len(tasks), resumed, new, complete)
+
+
+def _known_tasks(
+    definition: StudyDefinition, params: dict[str, Any], results: dict[str, TaskResult]
+) -> list[Task]:
+    """The study's tasks, plus the follow-up tasks its finished results make possible."""
+    tasks = definition.tasks(params)
+    if definition.followup is not None:
+        known = {t.task_id for t in tasks}
+        tasks += [t for t in definition.followup(params, results) if t.task_id not in known]
+    return tasks

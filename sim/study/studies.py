@@ -22,6 +22,8 @@ class StudyDefinition:
     tasks: Callable[[dict[str, Any]], list[Task]]
     run: Callable[[Task], tuple[dict[str, Any], list[dict[str, Any]]]]
     report: Callable[[dict[str, Any], dict[str, TaskResult], Path, str], Path]
+    # Tasks made from finished results (params, results so far -> tasks); None: no such step.
+    followup: Callable[[dict[str, Any], dict[str, TaskResult]], list[Task]] | None = None
 
 
 def study_definition(name: str) -> StudyDefinition:
