@@ -85,6 +85,8 @@ FERTILE_RADIUS_M = 0.7
 # window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
 # makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
 LIFE_LIGHT_WEIGHT = 30.0
+# RL PoWER's reward memory in the demo (firmware.learning.rlpower): 1 = the thesis's learner.
+LIFE_REWARD_MEMORY = 1.0
 
 
 @dataclass(frozen=True)
@@ -102,8 +104,11 @@ class LifeOptions:
     full_render_every: int = 0
     light_weight: float = LIFE_LIGHT_WEIGHT
     wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
+    reward_memory: float = LIFE_REWARD_MEMORY
 
     def __post_init__(self) -> None:
+        if not 0.0 < self.reward_memory <= 1.0:
+            raise ValueError(f"reward_memory = {self.reward_memory} must be in (0, 1]")
         if self.start not in STARTS:
             raise ValueError(f"start {self.start!r} is not one of {', '.join(STARTS)}")
         for name in ("budget_s", "max_sim_s", "evaluation_s", "child_s"):
@@ -175,6 +180,7 @@ def life_config(
     evaluation_s: float,
     light_weight: float = LIFE_LIGHT_WEIGHT,
     wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S,
+    reward_memory: float = LIFE_REWARD_MEMORY,
 ) -> RobotConfig:
     """A build pack's robot.toml pointed at the loopback arena and this run's files, with the
     demo's fitness (light gain) and mate wait."""
@@ -190,7 +196,10 @@ def life_config(
         pack_config.fitness.path, pack_config.fitness.displacement, light_weight, "gain"
     )
     tracking = dataclasses.replace(pack_config.tracking, url=arena_url, timeout_s=10.0, retries=2)
-    learner = LearnerConfig("rlpower", seed, dict(pack_config.learner.params))
+    params = dict(pack_config.learner.params)
+    if reward_memory != 1.0:
+        params["reward_memory"] = reward_memory
+    learner = LearnerConfig("rlpower", seed, params)
     paths = PathsConfig(
         checkpoint=state_dir / "checkpoint.json",
         log=state_dir / "firmware.log",
@@ -320,6 +329,7 @@ class LifeRun:
             self.options.evaluation_s,
             self.options.light_weight,
             self.options.wait_for_mate_s,
+            self.options.reward_memory,
         )
         pose = STARTS[self.options.start][name]
         robot = TwinRobot(
@@ -477,6 +487,7 @@ class LifeRun:
             self.options.evaluation_s,
             self.options.light_weight,
             self.options.wait_for_mate_s,
+            self.options.reward_memory,
         )
         robot = TwinRobot(
             genome,

@@ -89,6 +89,13 @@ def register(sub: Any) -> None:
         help="simulated seconds a fertile robot stands still for a mate "
         f"(default {DEFAULT_WAIT_FOR_MATE_S:g}; 0: it keeps walking)",
     )
+    life.add_argument(
+        "--reward-memory",
+        type=float,
+        default=None,
+        help="RL PoWER: ranked rewards fade by this factor per evaluation, in (0, 1] "
+        "(default: sim.life.LIFE_REWARD_MEMORY; 1 = the thesis's learner)",
+    )
     life.set_defaults(func=cmd_life)
 
 
@@ -109,6 +116,7 @@ def cmd_life(args: argparse.Namespace) -> int:
         full_render_every=max(0, args.full_render_every),
         wait_for_mate_s=args.wait_for_mate,
         **({} if args.light_weight is None else {"light_weight": args.light_weight}),
+        **({} if args.reward_memory is None else {"reward_memory": args.reward_memory}),
     )
     run = LifeRun(options, lambda line: print(line, flush=True))
     status = run.run()

@@ -14,6 +14,12 @@ One update, after the fitness (reward) R of the current policy arrives:
      keeps the learner's search space the genome's valid space);
   5. the variance decays: variance <- variance * decay (per valid evaluation).
 
+Reward memory (ours; default 1 = the thesis's RL PoWER): before a new reward is ranked, every
+ranked reward is multiplied by `reward_memory`. Online in a bounded arena the world changes
+under the learner (a gait that walked well on open floor scores nothing against a wall), and
+with a memory below 1 old rewards fade, so the ranking follows what works where the robot is
+now. Rewards are stored decayed, so a checkpoint resumes exactly.
+
 Variants: A is the original (parents = all k ranked policies, sigma = sqrt(variance)).
 B picks two parents by two independent binary tournaments among the ranked policies (each
 draws two distinct members uniformly, the better wins; the two winners may be the same
@@ -76,6 +82,7 @@ class RLPowerConfig:
     epsilon: float = 1e-10
     tau: float = 0.2  # self-adaptation learning rate (C, D)
     period_s: float = DEFAULT_PERIOD_S  # gait period of the proposed splines
+    reward_memory: float = 1.0  # ranked rewards are multiplied by this per evaluation
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -93,6 +100,7 @@ class RLPowerConfig:
         as_float(self.epsilon, "rlpower epsilon", low=0.0, low_open=True)
         as_float(self.tau, "rlpower tau", low=0.0)
         as_float(self.period_s, "rlpower period_s", low=0.0, low_open=True)
+        as_float(self.reward_memory, "rlpower reward_memory", 0.0, 1.0, low_open=True)
 
     @classmethod
     def proof_of_concept(cls, variant: str = "B") -> RLPowerConfig:
@@ -266,6 +274,10 @@ class RLPower:
         self._evaluations += 1
         if self._best is None or reward > self._best[1]:
             self._best = (self._current, reward)
+        if cfg.reward_memory < 1.0:
+            self._ranking = [
+                RankedPolicy(p.reward * cfg.reward_memory, p.policy, p.sigma) for p in self._ranking
+            ]
         self._rank(RankedPolicy(reward, self._current, self._sigma))
 
         every = cfg.growth_every()

@@ -84,6 +84,21 @@ def test_ranking_keeps_the_k_best() -> None:
     assert [p.reward for p in learner.ranking] == [3.0, 2.5, 2.0]
 
 
+def test_reward_memory_lets_new_rewards_displace_stale_ones() -> None:
+    # Memory 0.5: the ranked 3, 2, 1 fade to 1.5, 1.0, 0.5 before R 1.2 is ranked, so it
+    # enters second; without memory it would have entered third and pushed out R 1.
+    learner = hand_state([0.1, 0.1], [(R1, P1), (R2, P2), (R3, P3)])
+    state = learner.state()
+    state["config"]["reward_memory"] = 0.5
+    fading = RLPower.from_state(json.loads(json.dumps(state)))
+    fading.tell(1.2)
+    assert [p.reward for p in fading.ranking] == pytest.approx([1.5, 1.2, 1.0])
+    learner.tell(1.2)
+    assert [p.reward for p in learner.ranking] == [3.0, 2.0, 1.2]
+    with pytest.raises(ValueError, match="reward_memory"):
+        RLPowerConfig(reward_memory=0.0)
+
+
 def test_update_moves_towards_good_policies() -> None:
     learner = hand_state([0.5, 0.5], [(10.0, [0.9, 0.9])])
     learner.tell(1e-6)
