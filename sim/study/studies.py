@@ -10,7 +10,7 @@ from typing import Any
 from sim.study.config import ScaleTable
 from sim.study.tasks import Task, TaskResult
 
-STUDY_NAMES = ("rlpower", "online-offline")
+STUDY_NAMES = ("rlpower", "online-offline", "swap")
 
 
 @dataclass(frozen=True)
@@ -36,4 +36,15 @@ def study_definition(name: str) -> StudyDefinition:
         from sim.study import online_offline as oo
 
         return StudyDefinition(name, oo.parse_params, oo.make_tasks, oo.run_task, oo.write_report)
+    if name == "swap":
+        from sim.study import swap
+
+        return StudyDefinition(
+            name,
+            swap.parse_params,
+            swap.make_tasks,
+            swap.run_task,
+            swap.write_report,
+            swap.followup_tasks,
+        )
     raise ValueError(f"study {name!r} is not one of {', '.join(STUDY_NAMES)}")

@@ -1,0 +1,404 @@
+"""The `swap` report: the robots, Table 7.1, Figures 7.5 and 7.6, and distance vs fitness change."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from genome.body import Body
+from genome.geometry import poses
+from genome.parts import PartType
+from genome.tree_distance import tree_edit_distance
+from sim.study.plotting import markdown_table, p_text, save
+from sim.study.swap import genome_from_text, group_robots, matrix_task_id
+from sim.study.swap_matrices import FloatArray, SwapMatrices, best_own_counts, swap_matrices
+from sim.study.tasks import TaskResult
+
+# Table 7.1: mean standard deviation of Delta ("Fixed Bodies") and D ("Fixed Brains"), 25 robots
+# per group. The thesis gives no unit; its speeds are taken to be cm/s.
+TABLE_7_1 = {"random": {"delta": 0.71, "d": 0.97}, "evolved": {"delta": 0.91, "d": 0.98}}
+GROUP_TITLES = {"random": "Group 1 (random bodies, learned brains)", "evolved": "Group 2 (evolved)"}
+PART_COLOURS = {
+    PartType.CORE: "#c0392b",
+    PartType.FIXED_BRICK: "#2e86c1",
+    PartType.ACTIVE_HINGE: "#f1c40f",
+    PartType.PASSIVE_HINGE: "#a569bd",
+    PartType.PARAMETRIC_JOINT: "#48c9b0",
+    PartType.TOUCH_SENSOR: "#7f8c8d",
+    PartType.LIGHT_SENSOR: "#27ae60",
+}
+
+
+def fitness_unit(params: dict[str, Any]) -> tuple[float, str]:
+    """(scale, unit) the report shows fitness values in."""
+    return (100.0, "cm/s") if params["fitness"] == "speed" else (1.0, "m (eq. 3.1)")
+
+
+def group_matrix(params: dict[str, Any], results: dict[str, TaskResult], group: str) -> FloatArray:
+    """F of a group in the report's unit, from its matrix rows."""
+    scale, _ = fitness_unit(params)
+    rows = [results[matrix_task_id(group, i)].summary["fitness"] for i in range(params["robots"])]
+    return scale * np.array(rows, dtype=np.float64)
+
+
+def distance_matrix(bodies: list[Body]) -> FloatArray:
+    """Pairwise tree edit distances (Figure 7.6)."""
+    n = len(bodies)
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            out[i, j] = out[j, i] = tree_edit_distance(bodies[i], bodies[j])
+    return out
+
+
+def distance_vs_change(m: SwapMatrices, ted: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(TED(body i, body j), d_ij = f_ij - f_jj) for every brain j moved to another body i."""
+    n = m.f.shape[0]
+    pairs = [(i, j) for i in range(n) for j in range(n) if i != j]
+    return (
+        np.array([ted[i, j] for i, j in pairs], dtype=np.float64),
+        np.array([m.d[i, j] for i, j in pairs], dtype=np.float64),
+    )
+
+
+def _spearman(x: FloatArray, y: FloatArray) -> tuple[float, float] | None:
+    if x.size < 3 or np.ptp(x) == 0.0 or np.ptp(y) == 0.0:
+        return None
+    result = stats.spearmanr(x, y)
+    return float(result.statistic), float(result.pvalue)
+
+
+def _heat(ax: Any, values: FloatArray, labels: list[str], title: str, diverging: bool) -> None:
+    """Body on x, brain on y (values[body, brain])."""
+    if diverging:
+        limit = float(np.max(np.abs(values))) or 1.0
+        image = ax.imshow(values.T, cmap="RdBu", vmin=-limit, vmax=limit)
+    else:
+        image = ax.imshow(values.T, cmap="Greys")
+    ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+    ticks = np.arange(len(labels))
+    ax.set_xticks(ticks, labels, fontsize=7)
+    ax.set_yticks(ticks, labels, fontsize=7)
+    ax.set_xlabel("body")
+    ax.set_ylabel("brain")
+    ax.set_title(title, fontsize=9)
+
+
+def _figure_7_5(
+    groups: list[str], mats: dict[str, SwapMatrices], labels: dict[str, list[str]], unit: str
+) -> Any:
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(len(groups), 3, figsize=(13.5, 4.2 * len(groups)), squeeze=False)
+    for row, group in enumerate(groups):
+        m = mats[group]
+        order = list(np.argsort(-m.originals, kind="stable"))
+        names = [labels[group][k] for k in order]
+        square = np.ix_(order, order)
+        title = GROUP_TITLES[group]
+        _heat(axes[row][0], m.f[square], names, f"{title}\nF: f_ij ({unit})", False)
+        _heat(axes[row][1], m.delta[square], names, f"{title}\nDelta: f_ij - f_ii", True)
+        _heat(axes[row][2], m.d[square], names, f"{title}\nD: f_ji - f_ii", True)
+    return figure
+
+
+def _figure_7_6(
+    groups: list[str], teds: dict[str, FloatArray], labels: dict[str, list[str]]
+) -> Any:
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.3), squeeze=False)
+    top = max(float(np.max(t)) for t in teds.values()) or 1.0
+    for ax, group in zip(axes[0], groups, strict=True):
+        image = ax.imshow(teds[group], cmap="Greys", vmin=0.0, vmax=top)
+        figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+        ticks = np.arange(len(labels[group]))
+        ax.set_xticks(ticks, labels[group], fontsize=7)
+        ax.set_yticks(ticks, labels[group], fontsize=7)
+        ax.set_title(f"{GROUP_TITLES[group]}\ntree edit distance", fontsize=9)
+    return figure
+
+
+def _figure_distance(
+    groups: list[str], points: dict[str, tuple[FloatArray, FloatArray]], unit: str
+) -> Any:
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.0), squeeze=False)
+    for ax, group in zip(axes[0], groups, strict=True):
+        x, y = points[group]
+        ax.scatter(x, y, s=14, alpha=0.7)
+        ax.axhline(0.0, color="grey", linewidth=0.8)
+        ax.set_xlabel("tree edit distance between the brain's own body and the new one")
+        ax.set_ylabel(f"d = f(new body) - f(own body) ({unit})")
+        ax.set_title(GROUP_TITLES[group], fontsize=9)
+        ax.grid(alpha=0.3)
+    return figure
+
+
+def _figure_learning(curves: list[tuple[str, list[float]]], unit: str) -> Any:
+    import matplotlib.pyplot as plt
+
+    figure, ax = plt.subplots(figsize=(6.5, 4.0))
+    for label, values in curves:
+        ax.plot(np.arange(1, len(values) + 1), values, label=f"robot {label}")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel(f"best fitness so far ({unit})")
+    ax.set_title("Group 1: HyperNEAT learning on each random body")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return figure
+
+
+def draw_body(ax: Any, body: Body) -> None:
+    """A top-down sketch of a body at rest: one rectangle per part, coloured by type."""
+    from matplotlib.patches import Rectangle
+
+    for pose in poses(body):
+        corners = pose.corners()
+        (x0, y0), (x1, y1) = corners[:, :2].min(axis=0), corners[:, :2].max(axis=0)
+        colour = PART_COLOURS.get(pose.type, "#555555")
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=colour, edgecolor="black"))
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _figure_robots(group: str, bodies: list[Body], labels: list[str], f_ii: FloatArray) -> Any:
+    import matplotlib.pyplot as plt
+
+    columns = min(len(bodies), 5)
+    rows = -(-len(bodies) // columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(2.3 * columns, 2.4 * rows), squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= len(bodies):
+            ax.axis("off")
+            continue
+        draw_body(ax, bodies[k])
+        ax.set_title(f"{labels[k]}: f_ii {f_ii[k]:.2f}", fontsize=8)
+    figure.suptitle(f"{GROUP_TITLES[group]}: top view (red core, yellow active hinges)")
+    return figure
+
+
+def write_swap_report(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md and swap_*.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    groups = params["groups"]
+    scale, unit = fitness_unit(params)
+    n = params["robots"]
+    robots: dict[str, list[dict[str, Any]]] = {}
+    for group in groups:
+        made = group_robots(params, results, group)
+        if made is None:
+            raise ValueError(f"swap report: the robots of group {group!r} are not all made")
+        robots[group] = made
+    labels = {g: [r["label"] for r in robots[g]] for g in groups}
+    bodies = {
+        g: [genome_from_text(r["genome"], f"{g} robot {r['label']}").body for r in robots[g]]
+        for g in groups
+    }
+    mats = {g: swap_matrices(group_matrix(params, results, g)) for g in groups}
+    teds = {g: distance_matrix(bodies[g]) for g in groups}
+
+    lines = [
+        "# The body-brain swap in the twin (thesis ch. 7)",
+        "",
+        f"Made by `{command}`." if command else "",
+        "",
+        f"{n} robots per group; every body plays every brain: {n} x {n} trials of "
+        f"{params['evaluation_s']:g} s (after a {params['settle_s']:g} s settle) per group. "
+        f"Fitness: {params['fitness']} ({unit}). A brain is a CPPN; on another body it writes "
+        "that body's CPG (`cpg_from_cppn`), as in §7.3. f_ii is measured again in the matrix.",
+        "",
+    ]
+    if "random" in groups:
+        lines += [
+            f"Group 1: random valid bodies (Table 3.1 variation, >= {params['min_hinges']} "
+            f"active hinges), each brain the best of {params['learning_evaluations']} HyperNEAT "
+            f"evaluations on its body (settings {params['hyperneat']}).",
+            "",
+        ]
+
+    lines += ["## Table 7.1: mean standard deviation of the improvements", ""]
+    header = ["", *(f"{GROUP_TITLES[g]}" for g in groups), *(f"thesis, {g}" for g in groups)]
+    rows = [
+        ["Fixed bodies (sigma_delta, brains swapped)"]
+        + [f"{mats[g].mean_sigma_delta:.3f}" for g in groups]
+        + [f"{TABLE_7_1[g]['delta']:.2f}" for g in groups],
+        ["Fixed brains (sigma_d, bodies swapped)"]
+        + [f"{mats[g].mean_sigma_d:.3f}" for g in groups]
+        + [f"{TABLE_7_1[g]['d']:.2f}" for g in groups],
+        ["sigma_d / sigma_delta"]
+        + [f"{mats[g].mean_sigma_d / mats[g].mean_sigma_delta:.2f}" for g in groups]
+        + [f"{TABLE_7_1[g]['d'] / TABLE_7_1[g]['delta']:.2f}" for g in groups],
+    ]
+    lines += [
+        markdown_table(header, rows),
+        "",
+        f"Values in {unit}; the thesis gives no unit (its speeds are taken to be cm/s) and used "
+        "25 robots per group. sigma_delta_i is the population standard deviation over the N "
+        "brains j of delta_ij = f_ij - f_ii for body i (j = i included, mu = 1/N sum_j, §7.3), "
+        "sigma_d_i over the N bodies for brain i; the table averages them over i. A larger "
+        "sigma_d means a brain's result depends more on the body it drives.",
+        "",
+        "## The swap matrices",
+        "",
+    ]
+    header = [
+        "group",
+        f"mean f_ii ({unit})",
+        f"mean f_ij, i != j ({unit})",
+        f"best pair ({unit})",
+        "bodies best with own brain",
+        "brains best in own body",
+        "invalid trials",
+    ]
+    rows = []
+    for g in groups:
+        m = mats[g]
+        off = m.f[~np.eye(n, dtype=bool)]
+        i, j = np.unravel_index(int(np.argmax(m.f)), m.f.shape)
+        own_body, own_brain = best_own_counts(m.f)
+        invalid = sum(results[matrix_task_id(g, k)].summary["invalid"] for k in range(n))
+        rows.append(
+            [
+                GROUP_TITLES[g],
+                f"{np.mean(m.originals):.3f}",
+                f"{np.mean(off):.3f}",
+                f"body {labels[g][i]} + brain {labels[g][j]}: {m.f[i, j]:.3f}",
+                f"{own_body} of {n}",
+                f"{own_brain} of {n}",
+                str(invalid),
+            ]
+        )
+    lines += [markdown_table(header, rows), ""]
+
+    for g in groups:
+        m = mats[g]
+        lines += [f"### {GROUP_TITLES[g]}: robots", ""]
+        header = [
+            "robot",
+            "parts",
+            "active hinges",
+            f"learned f ({unit})",
+            f"f_ii again ({unit})",
+            "best brain on this body",
+            "best body for this brain",
+            "sigma_delta",
+            "sigma_d",
+        ]
+        rows = []
+        for k, robot in enumerate(robots[g]):
+            body = bodies[g][k]
+            best_brain = int(np.argmax(m.f[k, :]))
+            best_body = int(np.argmax(m.f[:, k]))
+            rows.append(
+                [
+                    robot["label"],
+                    str(len(body)),
+                    str(len(body.active_hinges())),
+                    f"{scale * robot['fitness']:.3f}",
+                    f"{m.f[k, k]:.3f}",
+                    f"{labels[g][best_brain]} ({m.f[k, best_brain]:.3f})",
+                    f"{labels[g][best_body]} ({m.f[best_body, k]:.3f})",
+                    f"{m.sigma_delta[k]:.3f}",
+                    f"{m.sigma_d[k]:.3f}",
+                ]
+            )
+        lines += [markdown_table(header, rows), ""]
+        gap = max(abs(scale * r["fitness"] - m.f[k, k]) for k, r in enumerate(robots[g]))
+        lines += [
+            f"Largest |learned f - f_ii again|: {gap:.2e} {unit} (trials are deterministic: "
+            "a fresh world per trial).",
+            "",
+        ]
+        figure = _figure_robots(g, bodies[g], labels[g], m.originals)
+        save(figure, out / f"swap_robots_{g}.png")
+        lines += [f"![{GROUP_TITLES[g]}](swap_robots_{g}.png)", ""]
+
+    save(_figure_7_5(groups, mats, labels, unit), out / "swap_fig7_5.png")
+    lines += [
+        "## Figure 7.5: heat maps of F, Delta and D",
+        "",
+        "Body on the x axis, brain on the y axis, both in decreasing order of f_ii (as in the "
+        "thesis). Delta (brains swapped into a fixed body) and D (a fixed brain moved to other "
+        "bodies) on a diverging scale around 0 (the thesis uses grey scales throughout).",
+        "",
+        "![Figure 7.5](swap_fig7_5.png)",
+        "",
+    ]
+
+    save(_figure_7_6(groups, teds, labels), out / "swap_fig7_6.png")
+    points = {g: distance_vs_change(mats[g], teds[g]) for g in groups}
+    save(_figure_distance(groups, points, unit), out / "swap_distance.png")
+    header = [
+        "group",
+        "mean pairwise TED",
+        "max TED",
+        f"mean d_ij, i != j ({unit})",
+        "Spearman rho (TED, d)",
+        "p",
+    ]
+    rows = []
+    for g in groups:
+        upper = teds[g][np.triu_indices(n, 1)]
+        x, y = points[g]
+        rho = _spearman(x, y)
+        rows.append(
+            [
+                GROUP_TITLES[g],
+                f"{np.mean(upper):.1f}",
+                f"{np.max(upper):.0f}",
+                f"{np.mean(y):.3f}",
+                f"{rho[0]:+.2f}" if rho else "-",
+                p_text(rho[1]) if rho else "-",
+            ]
+        )
+    lines += [
+        "## Figure 7.6: tree edit distance between the bodies",
+        "",
+        "![Figure 7.6](swap_fig7_6.png)",
+        "",
+        "## Does a brain lose more on a body less like its own?",
+        "",
+        "Each point: brain j moved from body j to body i (i != j); x = TED(body i, body j), "
+        "y = d_ij = f_ij - f_jj. Spearman's rank correlation over the N(N-1) pairs (pairs "
+        "share bodies and brains, so the p value is optimistic).",
+        "",
+        markdown_table(header, rows),
+        "",
+        "![distance vs fitness change](swap_distance.png)",
+        "",
+    ]
+
+    if "random" in groups:
+        curves = []
+        for k in range(n):
+            records = results[f"random/robot{k}"].records
+            curves.append((labels["random"][k], [scale * r["best_fitness"] for r in records]))
+        save(_figure_learning(curves, unit), out / "swap_learning.png")
+        lines += [
+            "## Group 1: learning the brains",
+            "",
+            "![learning curves](swap_learning.png)",
+            "",
+        ]
+
+    errors = [
+        f"- {g} body {labels[g][r['body']]} + brain {labels[g][r['brain']]}: {r['error']}"
+        for g in groups
+        for k in range(n)
+        for r in results[matrix_task_id(g, k)].records
+        if r["invalid"]
+    ]
+    if errors:
+        lines += ["## Invalid trials (counted as 0)", "", *errors, ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path

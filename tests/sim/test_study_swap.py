@@ -1,0 +1,131 @@
+"""Study `swap` (ch. 7): swap-matrix arithmetic, the two-stage run, resume, report, errors."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim.study.config import StudyConfigError, load_scale
+from sim.study.runner import run_study
+from sim.study.store import ResultStore
+from sim.study.swap import parse_params
+from sim.study.swap_matrices import best_own_counts, swap_matrices
+from sim.study.tasks import TaskResult
+
+TINY = """
+study = "swap"
+[scales.ci]
+groups = ["random"]
+robots = 3
+learning_evaluations = 4
+evaluation_s = 0.6
+settle_s = 0.2
+seed = 11
+hyperneat = { population_size = 2 }
+[scales.paper]
+groups = ["random"]
+robots = 25
+learning_evaluations = 1000
+evaluation_s = 30.0
+seed = 11
+"""
+
+
+def _config(tmp_path: Path, text: str = TINY) -> Path:
+    path = tmp_path / "swap.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _stored(folder: Path, config: Path) -> dict[str, TaskResult]:
+    params = parse_params(load_scale(config, "swap", "ci"))
+    with ResultStore(folder / "results.sqlite", "swap", "ci", params) as store:
+        return store.results()
+
+
+def _numbers(results: dict[str, TaskResult]) -> dict[str, tuple[object, object]]:
+    return {k: (r.summary, r.records) for k, r in results.items()}
+
+
+def test_delta_d_and_their_deviations_match_a_hand_computation() -> None:
+    f = np.array([[3.0, 1.0, 2.0], [0.0, 2.0, 4.0], [1.0, 1.0, 1.0]])
+    m = swap_matrices(f)
+    # delta_ij = f_ij - f_ii (rows), d_ji = f_ji - f_ii (columns: brain i on body j).
+    assert m.delta.tolist() == [[0.0, -2.0, -1.0], [-2.0, 0.0, 2.0], [0.0, 0.0, 0.0]]
+    assert m.d.tolist() == [[0.0, -1.0, 1.0], [-3.0, 0.0, 3.0], [-2.0, -1.0, 0.0]]
+    # Population standard deviations over all N (j = i included), as in §7.3.
+    row0 = np.array([0.0, -2.0, -1.0])
+    assert m.sigma_delta[0] == pytest.approx(np.sqrt(np.mean((row0 - row0.mean()) ** 2)))
+    assert m.sigma_delta[2] == 0.0
+    assert m.sigma_d.tolist() == pytest.approx([np.sqrt(14 / 9), np.sqrt(2 / 9), np.sqrt(14 / 9)])
+    assert m.mean_sigma_delta == pytest.approx(np.mean(np.std(f, axis=1)))
+    assert m.mean_sigma_d == pytest.approx(np.mean(np.std(f, axis=0)))
+    assert m.originals.tolist() == [3.0, 2.0, 1.0]
+    # Bodies 0 and 2 (a tie) are best with their own brain; brains 0 and 1 in their own body.
+    assert best_own_counts(f) == (2, 2)
+    with pytest.raises(ValueError, match="square"):
+        swap_matrices(np.zeros((2, 3)))
+
+
+def test_two_stage_run_measures_every_pairing_and_reports(tmp_path: Path) -> None:
+    config = _config(tmp_path)
+    outcome = run_study("swap", "ci", out=tmp_path / "run", workers=2, config_file=config)
+    assert outcome.complete and outcome.total_tasks == 6
+    results = _stored(tmp_path / "run", config)
+    assert sorted(results) == [f"random/{kind}{k}" for kind in ("body", "robot") for k in range(3)]
+    for i in range(3):
+        row = results[f"random/body{i}"]
+        assert len(row.summary["fitness"]) == 3
+        assert [(r["body"], r["brain"]) for r in row.records] == [(i, j) for j in range(3)]
+        # f_ii again in a fresh trial equals what learning measured (deterministic trials).
+        learned = results[f"random/robot{i}"].summary["robot"]["fitness"]
+        assert row.summary["fitness"][i] == learned
+    bodies = {results[f"random/robot{k}"].summary["robot"]["genome"] for k in range(3)}
+    assert len(bodies) == 3
+    assert outcome.report is not None
+    text = outcome.report.read_text(encoding="utf-8")
+    for heading in ("Table 7.1", "Figure 7.5", "Figure 7.6", "0.71", "0.97"):
+        assert heading in text
+    for name in ("fig7_5", "fig7_6", "distance", "learning", "robots_random"):
+        assert (tmp_path / "run" / f"swap_{name}.png").stat().st_size > 5000
+
+
+def test_interrupted_run_resumes_into_stage_two_with_the_same_numbers(tmp_path: Path) -> None:
+    config = _config(tmp_path)
+    first = run_study(
+        "swap", "ci", out=tmp_path / "cut", workers=1, max_tasks=2, config_file=config
+    )
+    assert not first.complete and first.new_tasks == 2 and first.total_tasks == 3
+    second = run_study(
+        "swap", "ci", out=tmp_path / "cut", workers=2, max_tasks=2, config_file=config
+    )
+    # The last robot, then the first matrix row: stage 2 starts within the same run.
+    assert not second.complete and second.new_tasks == 2 and second.total_tasks == 6
+    with sqlite3.connect(tmp_path / "cut" / "results.sqlite") as db:
+        done = {row[0] for row in db.execute("SELECT task_id FROM tasks")}
+    assert len(done) == 4 and {"random/robot0", "random/robot1", "random/robot2"} <= done
+    third = run_study("swap", "ci", out=tmp_path / "cut", workers=2, config_file=config)
+    assert third.complete and third.resumed_tasks == 4 and third.new_tasks == 2
+    whole = run_study("swap", "ci", out=tmp_path / "whole", workers=1, config_file=config)
+    assert whole.complete
+    assert _numbers(_stored(tmp_path / "cut", config)) == _numbers(
+        _stored(tmp_path / "whole", config)
+    )
+
+
+def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
+    bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 3\nrobot = 4"))
+    with pytest.raises(StudyConfigError, match=r"swap.toml:scales.ci: unknown key 'robot'"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
+    bad = _config(tmp_path, TINY.replace('groups = ["random"]', 'groups = ["random", "odd"]', 1))
+    with pytest.raises(StudyConfigError, match="groups: 'odd' is not one of random, evolved"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
+    bad = _config(tmp_path, TINY.replace("population_size = 2", "population = 2"))
+    with pytest.raises(StudyConfigError, match="hyperneat: unknown settings population"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
+    bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 1"))
+    with pytest.raises(StudyConfigError, match="robots: must be >= 2"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
