@@ -10,7 +10,7 @@ from typing import Any
 from sim.study.config import ScaleTable
 from sim.study.tasks import Task, TaskResult
 
-STUDY_NAMES = ("rlpower", "online-offline", "swap")
+STUDY_NAMES = ("rlpower", "online-offline", "directed", "swap")
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,10 @@ def study_definition(name: str) -> StudyDefinition:
         from sim.study import online_offline as oo
 
         return StudyDefinition(name, oo.parse_params, oo.make_tasks, oo.run_task, oo.write_report)
+    if name == "directed":
+        from sim.study import directed as dl
+
+        return StudyDefinition(name, dl.parse_params, dl.make_tasks, dl.run_task, dl.write_report)
     if name == "swap":
         from sim.study import swap
 

@@ -1,0 +1,306 @@
+"""Study `directed` (thesis ch. 6): HyperNEAT learns CPG gaits towards a target direction.
+
+One task = one robot, one target direction, one run: a whole HyperNEAT run (CPPN -> CPG,
+`cpg_trials.learn_cpg`) scored by eq. 6.1-6.5 (`cpg_trials.directed`). Every evaluation is an
+isolated trial: a fresh plane world, the body at the origin heading +x, 1 s settle, then the
+brain for `evaluation_s`; the target angle is counter-clockwise from that start heading (+x),
+so -40 deg is to the robot's right. The runs of one robot share a seed across the targets
+(common random numbers: the first generation is the same CPPNs for every target).
+
+Table 6.2 at paper scale: population 20, 300 generations, mutation 0.8 (HyperNEAT's
+p_weight, p_param and p_augment, Table 10.2's defaults), 60 s evaluations. Two differences
+from the thesis, both from the learner as built (firmware.learning.hyperneat):
+- tournaments are binary (parents and the offspring's species), not of size 4;
+- 10 % elites keep their fitness and are not evaluated again, so a run makes
+  P + (G - 1) x (P - elites) evaluations (paper: 20 + 299 x 18 = 5402), not G x P = 6000.
+
+Per generation the task records the best and mean fitness of the population (elites
+included), the deviation delta (eq. 6.1, degrees) and distances of the generation's best
+controller and of the best so far, and the population's mean delta (what Figure 6.4 plots).
+The summary keeps the run's best controller: its CPPN, measures and trajectory (Figure 6.5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from arena.server.trails import directed_fitness
+from firmware.brains.cppn import CPPN
+from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from genome.formats import read_genome
+from sim.study.config import ScaleTable, StudyConfigError, task_seed
+from sim.study.cpg_trials import Trajectory, TrialSettings, learn_cpg
+from sim.study.tasks import Task, TaskResult
+
+# The nine robots of Figure 6.1 by size group (§6.2.3).
+SIZE_GROUPS: dict[str, tuple[str, ...]] = {
+    "small": ("spider9", "gecko7", "babyA"),
+    "medium": ("spider13", "gecko12", "babyB"),
+    "large": ("spider17", "gecko17", "babyC"),
+}
+CH6_SUITE: tuple[str, ...] = tuple(r for group in SIZE_GROUPS.values() for r in group)
+KEYS = (
+    "robots",
+    "targets_deg",
+    "runs",
+    "population",
+    "generations",
+    "evaluation_s",
+    "settle_s",
+    "trajectory_every",
+    "seed",
+    "hyperneat",
+)
+FIXED_HYPERNEAT = ("population_size",)
+MAX_TARGET_DEG = 180.0
+
+
+def size_group(robot: str) -> str:
+    """small, medium or large (§6.2.3)."""
+    for group, robots in SIZE_GROUPS.items():
+        if robot in robots:
+            return group
+    raise ValueError(f"directed: {robot!r} is not one of the ch. 6 robots")
+
+
+def _targets(table: ScaleTable) -> list[float]:
+    values = table.get("targets_deg", list)
+    if not values or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in values
+    ):
+        raise StudyConfigError(f"{table.where}.targets_deg: expected a non-empty list of numbers")
+    targets = [float(v) for v in values]
+    for value in targets:
+        if not -MAX_TARGET_DEG <= value <= MAX_TARGET_DEG:
+            raise StudyConfigError(f"{table.where}.targets_deg: {value:g} not in [-180, 180]")
+    if len(set(targets)) != len(targets):
+        raise StudyConfigError(f"{table.where}.targets_deg: a target is listed twice")
+    return targets
+
+
+def hyperneat_settings(params: dict[str, Any]) -> HyperNEATSettings:
+    """The learner's settings: the file's overrides plus the study's population."""
+    return HyperNEATSettings.from_json(
+        {**params["hyperneat"], "population_size": params["population"]}
+    )
+
+
+def parse_params(table: ScaleTable) -> dict[str, Any]:
+    """Checked parameters of one scale."""
+    table.check_keys(KEYS)
+    overrides = table.get("hyperneat", dict, {})
+    for key in FIXED_HYPERNEAT:
+        if key in overrides:
+            raise StudyConfigError(f"{table.where}.hyperneat.{key}: set by the study's population")
+    params: dict[str, Any] = {
+        "robots": list(table.strings("robots", CH6_SUITE)),
+        "targets_deg": _targets(table),
+        "runs": table.count("runs"),
+        "population": table.count("population", low=2),
+        "generations": table.count("generations"),
+        "evaluation_s": table.positive("evaluation_s"),
+        "settle_s": float(table.get("settle_s", (int, float), 1.0)),
+        "trajectory_every": table.count("trajectory_every", 5),
+        "seed": int(table.get("seed", int)),
+        "hyperneat": dict(overrides),
+    }
+    if params["settle_s"] < 0.0:
+        raise StudyConfigError(f"{table.where}.settle_s: must be >= 0")
+    try:
+        hyperneat_settings(params)
+    except ValueError as error:
+        raise StudyConfigError(f"{table.where}.hyperneat: {error}") from None
+    return params
+
+
+def target_label(target_deg: float) -> str:
+    """`-40` or `12.5` (as in task ids and tables)."""
+    return f"{target_deg:g}"
+
+
+def task_id(robot: str, target_deg: float, run: int) -> str:
+    """`spider9/-40/run0`."""
+    return f"{robot}/{target_label(target_deg)}/run{run}"
+
+
+def make_tasks(params: dict[str, Any]) -> list[Task]:
+    """Every robot x target x run (run-major, so partial results cover every robot)."""
+    tasks = []
+    for run in range(params["runs"]):
+        for robot in params["robots"]:
+            seed = task_seed(params["seed"], f"{robot}/run{run}")
+            for target in params["targets_deg"]:
+                task_params = {**params, "robot": robot, "target_deg": target, "run": run}
+                tasks.append(Task("directed", task_id(robot, target, run), seed, task_params))
+    return tasks
+
+
+@dataclass(frozen=True)
+class Measures:
+    """Eq. 6.1-6.5 and the plain distances of one trial towards one target."""
+
+    fitness: float
+    deviation_deg: float
+    projection_m: float
+    distance_m: float
+    path_m: float
+
+    def to_json(self) -> dict[str, float]:
+        """As a JSON object (the record fields)."""
+        return {
+            "fitness": self.fitness,
+            "deviation_deg": self.deviation_deg,
+            "projection_m": self.projection_m,
+            "distance_m": self.distance_m,
+            "path_m": self.path_m,
+        }
+
+
+def measure(trajectory: Trajectory, target_rad: float) -> Measures | None:
+    """The measures of a finished trial (None for a physics failure)."""
+    if not trajectory.ok:
+        return None
+    start, end = trajectory.points[0], trajectory.points[-1]
+    scored = directed_fitness(start, end, trajectory.path_m, target_rad)
+    if not math.isfinite(scored.fitness):
+        return None
+    return Measures(
+        scored.fitness,
+        math.degrees(scored.delta),
+        scored.projection,
+        trajectory.distance_m,
+        trajectory.path_m,
+    )
+
+
+class DirectedScorer:
+    """The fitness function given to `learn_cpg`: eq. 6.5, keeping each trial's measures."""
+
+    def __init__(self, target_rad: float) -> None:
+        """A scorer towards `target_rad` (CCW from the start heading)."""
+        self.target_rad = target_rad
+        self.measured: list[Measures | None] = []
+
+    def __call__(self, trajectory: Trajectory) -> float | None:
+        """Eq. 6.5 of the trial (None when it failed); its measures are appended."""
+        measures = measure(trajectory, self.target_rad)
+        self.measured.append(measures)
+        return None if measures is None else measures.fitness
+
+
+def _value(measures: Measures | None, name: str) -> float | None:
+    """A measure, or None (JSON null) for a failed trial."""
+    return None if measures is None else float(getattr(measures, name))
+
+
+def _generation_record(
+    generation: int,
+    evaluations: int,
+    fitness: list[float],
+    measured: list[Measures | None],
+    champion: Measures | None,
+    champion_fitness: float,
+    invalid: int,
+) -> dict[str, Any]:
+    """One generation's row: population fitness, its best controller and the best so far."""
+    best = max(range(len(fitness)), key=lambda i: (fitness[i], -i))
+    deviations = [m.deviation_deg for m in measured if m is not None]
+    return {
+        "generation": generation,
+        "evaluations": evaluations,
+        "best_fitness": fitness[best],
+        "mean_fitness": float(np.mean(fitness)),
+        "best_deviation_deg": _value(measured[best], "deviation_deg"),
+        "best_distance_m": _value(measured[best], "distance_m"),
+        "best_projection_m": _value(measured[best], "projection_m"),
+        "mean_deviation_deg": float(np.mean(deviations)) if deviations else None,
+        "champion_fitness": champion_fitness,
+        "champion_deviation_deg": _value(champion, "deviation_deg"),
+        "champion_projection_m": _value(champion, "projection_m"),
+        "invalid": invalid,
+    }
+
+
+def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """One HyperNEAT run for one robot and target; (summary, one record per generation)."""
+    p = task.params
+    body = read_genome(p["robot"]).body
+    learner = HyperNEAT(task.seed, hyperneat_settings(p))
+    trial = TrialSettings(evaluation_s=p["evaluation_s"], settle_s=p["settle_s"])
+    scorer = DirectedScorer(math.radians(p["target_deg"]))
+    known: dict[CPPN, Measures | None] = {}  # the last generation's members (elites carry over)
+    records: list[dict[str, Any]] = []
+    champion: Measures | None = None
+    champion_fitness = -math.inf
+    champion_cppn: dict[str, Any] | None = None
+    champion_trajectory: Trajectory | None = None
+    champion_generation = 0
+    invalid = 0
+    for generation in range(p["generations"]):
+        # ask() hands out the unevaluated members in population order, so the scorer's new
+        # measures line up with `pending`.
+        pending = [m.cppn for m in learner.population if m.fitness is None]
+        first = len(scorer.measured)
+        run = learn_cpg(body, learner, len(pending), scorer, trial)
+        if learner.generation != generation + 1:
+            raise RuntimeError(f"directed {task.task_id}: generation {generation} not completed")
+        new = scorer.measured[first:]
+        fresh = dict(zip(pending, new, strict=True))
+        members = learner.last_generation
+        measured = [fresh[m.cppn] if m.cppn in fresh else known.get(m.cppn) for m in members]
+        known = dict(zip((m.cppn for m in members), measured, strict=True))
+        if run.best_fitness > champion_fitness:
+            index = next(i for i, r in enumerate(run.records) if r["fitness"] == run.best_fitness)
+            champion, champion_fitness = new[index], run.best_fitness
+            champion_cppn, champion_trajectory = run.best_cppn, run.best_trajectory
+            champion_generation = generation
+        invalid += run.invalid
+        fitness = [m.fitness for m in members if m.fitness is not None]
+        if len(fitness) != len(members):
+            raise RuntimeError(f"directed {task.task_id}: generation {generation} not scored")
+        records.append(
+            _generation_record(
+                generation,
+                learner.evaluations,
+                fitness,
+                measured,
+                champion,
+                champion_fitness,
+                run.invalid,
+            )
+        )
+    summary: dict[str, Any] = {
+        "robot": p["robot"],
+        "size": size_group(p["robot"]),
+        "target_deg": p["target_deg"],
+        "run": p["run"],
+        "generations": p["generations"],
+        "evaluations": learner.evaluations,
+        "invalid": invalid,
+        "best_fitness": champion_fitness,
+        "best_generation": champion_generation,
+        "best": None if champion is None else champion.to_json(),
+        "best_speed_m_s": (None if champion is None else champion.projection_m / p["evaluation_s"]),
+        "final_mean_deviation_deg": records[-1]["mean_deviation_deg"],
+        "best_cppn": champion_cppn,
+        "trajectory": (
+            None
+            if champion_trajectory is None
+            else champion_trajectory.to_json(p["trajectory_every"])
+        ),
+    }
+    return summary, records
+
+
+def write_report(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """Tables and figures (see directed_report)."""
+    from sim.study.directed_report import write_directed_report
+
+    return write_directed_report(params, results, out, command)

@@ -1,0 +1,449 @@
+"""The `directed` report: best controllers per robot and target, the size groups against the
+thesis's findings (§6.4), deviation over generations (Figure 6.4) and the best trajectories
+(Figure 6.5)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.study.directed import SIZE_GROUPS, target_label, task_id
+from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.stats import kruskal_wallis
+from sim.study.tasks import TaskResult
+
+SHAPES = ("spider", "gecko", "baby")
+# §6.4 gives no table of numbers for ch. 6, only these findings (Figures 6.4 and 6.5).
+THESIS_FINDINGS = {
+    "fitness": "the controllers of small robots have the highest average fitness; medium and "
+    "large robots reach significantly lower values",
+    "decrease": "in all cases the population's mean deviation gradually decreases",
+    "deviation": "the deviation of small robots is higher than that of the larger robots",
+    "follow": "the best trajectories follow the target directions well",
+    "spider9": "spider9's trajectories are almost exactly on the targets and faster than the "
+    "other robots'",
+    "speed": "small robots have the best trajectories in speed, then medium, then large",
+}
+TRAJECTORIES_SHOWN = 3  # Figure 6.5: the best three trajectories per robot and direction
+
+
+def _mean_sd(values: Sequence[float]) -> tuple[float, float]:
+    array = np.asarray([v for v in values if not math.isnan(v)], dtype=np.float64)
+    if array.size == 0:
+        return math.nan, math.nan
+    sd = float(np.std(array, ddof=1)) if array.size > 1 else 0.0
+    return float(np.mean(array)), sd
+
+
+def _cell(values: Sequence[float], digits: int) -> str:
+    """`mean ± sd`, the value alone for a single run, `-` for none."""
+    mean, sd = _mean_sd(values)
+    if math.isnan(mean):
+        return "-"
+    if sum(not math.isnan(v) for v in values) == 1:
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} ± {sd:.{digits}f}"
+
+
+def _number(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _summaries(
+    params: dict[str, Any], results: dict[str, TaskResult]
+) -> dict[tuple[str, float], list[dict[str, Any]]]:
+    """The run summaries of each (robot, target)."""
+    return {
+        (robot, target): [
+            results[task_id(robot, target, run)].summary for run in range(params["runs"])
+        ]
+        for robot in params["robots"]
+        for target in params["targets_deg"]
+    }
+
+
+def _best(summary: dict[str, Any], key: str) -> float:
+    best = summary.get("best")
+    return math.nan if best is None else _number(best.get(key))
+
+
+def _curve(
+    params: dict[str, Any], results: dict[str, TaskResult], robot: str, target: float, key: str
+) -> np.ndarray:
+    """Mean over runs of a per-generation value (NaN where no run has one)."""
+    table = np.full((params["runs"], params["generations"]), np.nan)
+    for run in range(params["runs"]):
+        for record in results[task_id(robot, target, run)].records:
+            table[run, record["generation"]] = _number(record.get(key))
+    with np.errstate(all="ignore"):
+        counts = np.sum(~np.isnan(table), axis=0)
+        sums = np.nansum(table, axis=0)
+        return np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+
+
+def _layout(robots: Sequence[str]) -> tuple[list[str], list[str], dict[str, tuple[int, int]]]:
+    """Panel grid: rows = size groups present, columns = shapes present (as Figure 6.1)."""
+    groups = [g for g, members in SIZE_GROUPS.items() if any(r in members for r in robots)]
+    shapes = [s for s in SHAPES if any(r.startswith(s) for r in robots)]
+    where = {}
+    for robot in robots:
+        group = next(g for g, members in SIZE_GROUPS.items() if robot in members)
+        shape = next(s for s in SHAPES if robot.startswith(s))
+        where[robot] = (groups.index(group), shapes.index(shape))
+    return groups, shapes, where
+
+
+def _colours(targets: Sequence[float]) -> dict[float, Any]:
+    import matplotlib
+
+    palette = matplotlib.colormaps["viridis"]
+    n = len(targets)
+    return {t: palette(i / max(n - 1, 1) * 0.9) for i, t in enumerate(sorted(targets))}
+
+
+def _robot_grid(
+    params: dict[str, Any],
+    draw: Callable[[Any, str], None],
+    path: Path,
+    size: tuple[float, float],
+) -> None:
+    """One panel per robot (`draw(ax, robot)`), empty grid cells hidden."""
+    robots = params["robots"]
+    groups, shapes, where = _layout(robots)
+    width, height = size[0] * len(shapes), size[1] * len(groups)
+    figure, axes = new_figure(len(groups), len(shapes), width, height)
+    used = set()
+    for robot in robots:
+        row, column = where[robot]
+        used.add((row, column))
+        ax = axes[row][column]
+        draw(ax, robot)
+        ax.set_title(f"{robot} ({groups[row]})", fontsize=9)
+        ax.grid(alpha=0.3)
+    for row in range(len(groups)):
+        for column in range(len(shapes)):
+            if (row, column) not in used:
+                axes[row][column].axis("off")
+    save(figure, path)
+
+
+def _curves_figure(
+    params: dict[str, Any], results: dict[str, TaskResult], key: str, ylabel: str, path: Path
+) -> None:
+    colours = _colours(params["targets_deg"])
+    x = np.arange(params["generations"])
+
+    def draw(ax: Any, robot: str) -> None:
+        for target in params["targets_deg"]:
+            y = _curve(params, results, robot, target, key)
+            ax.plot(x, y, color=colours[target], label=f"{target_label(target)}°")
+        ax.set_xlabel("generation")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7, title="target", title_fontsize=7)
+
+    _robot_grid(params, draw, path, (3.6, 2.8))
+
+
+def _trajectory_figure(
+    params: dict[str, Any], summaries: dict[tuple[str, float], list[dict[str, Any]]], path: Path
+) -> None:
+    colours = _colours(params["targets_deg"])
+    points = [(0.0, 0.0)]
+    for runs in summaries.values():
+        for summary in runs:
+            trajectory = summary.get("trajectory")
+            if trajectory:
+                points += [(float(x), float(y)) for x, y in trajectory["xy"]]
+    reach = max(0.05, max(math.hypot(x, y) for x, y in points))
+    for target in params["targets_deg"]:
+        angle = math.radians(target)
+        points.append((reach * math.cos(angle), reach * math.sin(angle)))
+    xs, ys = [x for x, _ in points], [y for _, y in points]
+    pad = 0.08 * reach
+    limits = ((min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad))
+
+    def draw(ax: Any, robot: str) -> None:
+        for target in params["targets_deg"]:
+            colour = colours[target]
+            angle = math.radians(target)
+            ax.plot(
+                [0.0, reach * math.cos(angle)],
+                [0.0, reach * math.sin(angle)],
+                color=colour,
+                linestyle="--",
+                linewidth=0.8,
+            )
+            ranked = sorted(
+                (s for s in summaries[(robot, target)] if s.get("trajectory")),
+                key=lambda s: -float(s["best_fitness"]),
+            )
+            for rank, summary in enumerate(ranked[:TRAJECTORIES_SHOWN]):
+                xy = np.asarray(summary["trajectory"]["xy"], dtype=np.float64)
+                label = f"{target_label(target)}°" if rank == 0 else None
+                ax.plot(xy[:, 0], xy[:, 1], color=colour, marker=".", markersize=2, label=label)
+        ax.plot([0.0], [0.0], "k+")
+        ax.set_xlim(*limits[0])
+        ax.set_ylim(*limits[1])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=7, title="target", title_fontsize=7)
+
+    _robot_grid(params, draw, path, (3.6, 3.6))
+
+
+def _group_values(
+    params: dict[str, Any],
+    summaries: dict[tuple[str, float], list[dict[str, Any]]],
+    value: Callable[[dict[str, Any]], float],
+) -> dict[str, list[float]]:
+    """Every run's value per size group present."""
+    groups: dict[str, list[float]] = {}
+    for (robot, _), runs in summaries.items():
+        group = next(g for g, members in SIZE_GROUPS.items() if robot in members)
+        groups.setdefault(group, []).extend(
+            v for v in (value(s) for s in runs) if not math.isnan(v)
+        )
+    return {g: groups[g] for g in SIZE_GROUPS if g in groups}
+
+
+def _order_text(means: dict[str, float], higher: bool) -> str:
+    ranked = sorted(means, key=lambda g: means[g], reverse=higher)
+    joiner = " > " if higher else " < "
+    return joiner.join(f"{g} ({means[g]:.3g})" for g in ranked)
+
+
+def _group_finding(
+    groups: dict[str, list[float]], claim_order: Sequence[str], higher: bool, what: str
+) -> str:
+    """Our ordering of the size groups by a value, and whether it matches the thesis's."""
+    if len(groups) < 2:
+        return f"not testable here: only the {', '.join(groups)} robots were run"
+    means = {g: float(np.mean(v)) for g, v in groups.items()}
+    ranked = sorted(means, key=lambda g: means[g], reverse=higher)
+    expected = [g for g in claim_order if g in means]
+    verdict = "same order as the thesis" if ranked == expected else "not the thesis's order"
+    text = f"ours: {what} {_order_text(means, higher)} ({verdict})"
+    if all(len(v) >= 2 for v in groups.values()):
+        kw = kruskal_wallis(groups)
+        text += f"; Kruskal-Wallis over the runs p = {p_text(kw.p_value)}"
+    return text
+
+
+def write_directed_report(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md, directed_fig6_4.png, directed_best_deviation.png, directed_fitness.png and
+    directed_fig6_5.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    robots, targets, runs = params["robots"], params["targets_deg"], params["runs"]
+    summaries = _summaries(params, results)
+    evaluations = sum(s["evaluations"] for group in summaries.values() for s in group)
+    invalid = sum(s["invalid"] for group in summaries.values() for s in group)
+    per_run = next(iter(summaries.values()))[0]["evaluations"]
+    lines = [
+        "# Directed locomotion with HyperNEAT-evolved CPGs in the twin (thesis ch. 6)",
+        "",
+        f"Made by `{command}`." if command else "",
+        "",
+        f"{len(robots)} robots x {len(targets)} targets "
+        f"({', '.join(target_label(t) + '°' for t in targets)}; counter-clockwise from the "
+        f"start heading, negative = to the robot's right) x {runs} run(s); HyperNEAT with "
+        f"population {params['population']} for {params['generations']} generations "
+        f"({per_run} evaluations per run, {evaluations} in all, {invalid} invalid), "
+        f"{params['evaluation_s']:g} s evaluations after a {params['settle_s']:g} s settle, "
+        f"fitness eq. 6.5 (f_p = 0.01), HyperNEAT settings "
+        f"{params['hyperneat'] or 'of Table 10.2'} (mutation 0.8). "
+        "Isolated trials (fresh plane world per evaluation, direct-brain path). Differences "
+        "from Table 6.2: binary tournaments instead of size 4, and 10 % elites are not "
+        "evaluated again (P + (G - 1)(P - elites) evaluations instead of G x P). All values "
+        f"are mean ± sd over the runs.",
+        "",
+    ]
+
+    def matrix(value: Callable[[dict[str, Any]], float], digits: int) -> str:
+        header = ["robot", *(f"{target_label(t)}°" for t in targets)]
+        rows = [
+            [robot, *(_cell([value(s) for s in summaries[(robot, t)]], digits) for t in targets)]
+            for robot in robots
+        ]
+        return markdown_table(header, rows)
+
+    lines += [
+        "## Best controller of each run: fitness (eq. 6.5)",
+        "",
+        matrix(lambda s: _number(s["best_fitness"]), 4),
+        "",
+        "## Best controller of each run: deviation delta from the target (eq. 6.1, degrees)",
+        "",
+        matrix(lambda s: _best(s, "deviation_deg"), 1),
+        "",
+        "## Best controller of each run: distance along the target (distProjection, m)",
+        "",
+        matrix(lambda s: _best(s, "projection_m"), 3),
+        "",
+        "## Population's mean deviation in the last generation (degrees)",
+        "",
+        matrix(lambda s: _number(s["final_mean_deviation_deg"]), 1),
+        "",
+    ]
+
+    fitness_groups = _group_values(params, summaries, lambda s: _number(s["best_fitness"]))
+    deviation_groups = _group_values(
+        params, summaries, lambda s: _number(s["final_mean_deviation_deg"])
+    )
+    speed_groups = _group_values(params, summaries, lambda s: _number(s["best_speed_m_s"]))
+    best_deviation_groups = _group_values(params, summaries, lambda s: _best(s, "deviation_deg"))
+    rows = []
+    for group in fitness_groups:
+        rows.append(
+            [
+                group,
+                ", ".join(r for r in robots if r in SIZE_GROUPS[group]),
+                _cell(fitness_groups[group], 4),
+                _cell(best_deviation_groups.get(group, []), 1),
+                _cell([100.0 * v for v in speed_groups.get(group, [])], 2),
+                _cell(deviation_groups.get(group, []), 1),
+            ]
+        )
+    lines += [
+        "## Size groups (all targets and runs pooled)",
+        "",
+        markdown_table(
+            [
+                "size",
+                "robots",
+                "best fitness",
+                "best's delta (°)",
+                "best's speed along target (cm/s)",
+                "final population delta (°)",
+            ],
+            rows,
+        ),
+        "",
+    ]
+
+    decreasing = []
+    for robot in robots:
+        for target in targets:
+            curve = _curve(params, results, robot, target, "mean_deviation_deg")
+            if len(curve) >= 2 and not (math.isnan(curve[0]) or math.isnan(curve[-1])):
+                decreasing.append(curve[-1] < curve[0])
+    all_best = [_best(s, "deviation_deg") for group in summaries.values() for s in group]
+    all_best = [v for v in all_best if not math.isnan(v)]
+    speeds = {
+        robot: float(
+            np.nanmean(
+                [_number(s["best_speed_m_s"]) for t in targets for s in summaries[(robot, t)]]
+            )
+        )
+        for robot in robots
+    }
+    fastest = max(speeds, key=lambda r: speeds[r])
+    spider9 = "spider9" in robots
+    spider9_delta = (
+        _mean_sd([_best(s, "deviation_deg") for t in targets for s in summaries[("spider9", t)]])[0]
+        if spider9
+        else math.nan
+    )
+    findings = [
+        (
+            THESIS_FINDINGS["fitness"],
+            _group_finding(fitness_groups, ("small", "medium", "large"), True, "best fitness"),
+        ),
+        (
+            THESIS_FINDINGS["decrease"],
+            f"ours: the population's mean delta is lower in the last generation than in the "
+            f"first in {sum(decreasing)} of {len(decreasing)} robot x target cases (means over "
+            "runs)",
+        ),
+        (
+            THESIS_FINDINGS["deviation"],
+            _group_finding(
+                deviation_groups, ("small", "medium", "large"), True, "final population delta"
+            ),
+        ),
+        (
+            THESIS_FINDINGS["follow"],
+            f"ours: the best controllers' delta is {np.mean(all_best):.1f}° on average, median "
+            f"{np.median(all_best):.1f}°, {sum(v < 10.0 for v in all_best)} of {len(all_best)} "
+            "runs below 10°"
+            if all_best
+            else "ours: no valid best controller",
+        ),
+        (
+            THESIS_FINDINGS["spider9"],
+            f"ours: the fastest along its targets is {fastest} ({100.0 * speeds[fastest]:.2f} "
+            "cm/s)"
+            + (
+                f"; spider9's best controllers deviate {spider9_delta:.1f}° on average"
+                if spider9
+                else ""
+            ),
+        ),
+        (
+            THESIS_FINDINGS["speed"],
+            _group_finding(
+                speed_groups, ("small", "medium", "large"), True, "best's speed along target (m/s)"
+            ),
+        ),
+    ]
+    lines += [
+        "## The thesis's findings (§6.4) and ours",
+        "",
+        "Chapter 6 publishes no table of numbers; these are its stated findings.",
+        "",
+        markdown_table(["thesis (60 s, 20 x 300, 5 runs)", "this run"], findings),
+        "",
+    ]
+
+    _curves_figure(
+        params,
+        results,
+        "mean_deviation_deg",
+        "population mean delta (°)",
+        out / "directed_fig6_4.png",
+    )
+    _curves_figure(
+        params,
+        results,
+        "champion_deviation_deg",
+        "best-so-far delta (°)",
+        out / "directed_best_deviation.png",
+    )
+    _curves_figure(
+        params, results, "champion_fitness", "best fitness so far", out / "directed_fitness.png"
+    )
+    _trajectory_figure(params, summaries, out / "directed_fig6_5.png")
+    lines += [
+        "## Deviation over generations (Figure 6.4)",
+        "",
+        f"Mean delta of the {params['population']} controllers of each generation (elites "
+        f"included), averaged over the runs; one colour per target.",
+        "",
+        "![Figure 6.4](directed_fig6_4.png)",
+        "",
+        "The best-so-far controller's delta (mean over runs):",
+        "",
+        "![best controller's deviation](directed_best_deviation.png)",
+        "",
+        "## Best fitness over generations (the curves §6.4 omits)",
+        "",
+        "![best fitness](directed_fitness.png)",
+        "",
+        "## Best trajectories (Figure 6.5)",
+        "",
+        f"The best controller's trajectory of the best {min(TRAJECTORIES_SHOWN, runs)} runs per "
+        "robot and target (core position after the settle, from the origin); dashed: the "
+        "target directions.",
+        "",
+        "![Figure 6.5](directed_fig6_5.png)",
+        "",
+    ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
