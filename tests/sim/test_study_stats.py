@@ -56,3 +56,61 @@ def test_bad_input_is_refused() -> None:
     with pytest.raises(ValueError, match="correction"):
         dunn_test({"A": [1.0], "B": [2.0]}, "sidak")
     assert kruskal_wallis({"A": [1.0, 1.0], "B": [1.0]}).p_value == 1.0
+
+
+def test_mann_kendall_against_a_hand_computed_series() -> None:
+    from sim.study.stats import mann_kendall
+
+    # x = 1, 3, 2, 4, 4 at t = 0..4. Pair signs: from 1: + + + + (4); from 3: - + + (1);
+    # from 2: + + (2); 4-4: 0, so S = 7. Variance: (5*4*15 - 2*1*9) / 18 = 282/18 (one tie of
+    # two values); z = (7 - 1) / sqrt(282/18) = 1.5159 with the continuity correction.
+    result = mann_kendall([1.0, 3.0, 2.0, 4.0, 4.0])
+    assert result.s == 7.0
+    assert result.variance == pytest.approx(282 / 18)
+    assert result.z == pytest.approx(6 / math.sqrt(282 / 18))
+    assert result.p_value == pytest.approx(_two_sided(6 / math.sqrt(282 / 18)), rel=1e-12)
+    assert result.p_value == pytest.approx(0.1295, abs=1e-4)
+    # tau-b = 7 / sqrt((10 - 1) * (10 - 0)).
+    assert result.tau == pytest.approx(7 / math.sqrt(90))
+    falling = mann_kendall([4.0, 3.0, 2.0, 1.0])
+    assert falling.s == -6.0 and falling.tau == pytest.approx(-1.0)
+
+
+def test_mann_kendall_with_ties_in_time_matches_kendalls_tau_b() -> None:
+    from scipy import stats
+
+    from sim.study.stats import mann_kendall
+
+    # Robots per generation: many values share a time (generation) and some values tie.
+    times = [1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4]
+    values = [0.2, 0.3, 0.3, 0.25, 0.4, 0.3, 0.5, 0.35, 0.4, 0.6, 0.55, 0.4]
+    ours = mann_kendall(values, times, continuity=False)
+    theirs = stats.kendalltau(times, values, method="asymptotic")
+    assert ours.tau == pytest.approx(theirs.statistic, rel=1e-12)
+    assert ours.p_value == pytest.approx(theirs.pvalue, rel=1e-9)
+    corrected = mann_kendall(values, times)
+    assert corrected.p_value > ours.p_value  # the continuity correction is conservative
+
+
+def test_wilcoxon_tests_and_spearman() -> None:
+    from sim.study.stats import rank_sum, signed_rank, spearman
+
+    # Rank-sum, no ties: U of the first sample = number of (a, b) pairs with a > b = 0;
+    # exact two-sided p = 2 / C(6, 3) = 0.1.
+    low = rank_sum([1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
+    assert low.statistic == 0.0 and low.p_value == pytest.approx(0.1)
+    assert rank_sum([2.0, 2.0], [2.0]).p_value == 1.0
+    # Signed-rank: differences 1, 2, 3, 4, 5 all positive: W- = 0, exact p = 2 / 2^5.
+    paired = signed_rank([2.0, 4.0, 6.0, 8.0, 10.0], [1.0, 2.0, 3.0, 4.0, 5.0])
+    assert paired.statistic == 0.0 and paired.p_value == pytest.approx(2 / 32)
+    assert signed_rank([1.0, 2.0], [1.0, 2.0]).p_value == 1.0
+    with pytest.raises(ValueError, match="pairs"):
+        signed_rank([1.0, 2.0], [1.0])
+    # Spearman: a monotone but non-linear relation has rho = 1; a reversed one -1.
+    assert spearman([1.0, 2.0, 3.0, 4.0], [1.0, 8.0, 27.0, 64.0]).statistic == pytest.approx(1.0)
+    assert spearman([1.0, 2.0, 3.0], [3.0, 2.0, 1.0]).statistic == pytest.approx(-1.0)
+    assert math.isnan(spearman([1.0, 1.0, 1.0], [1.0, 2.0, 3.0]).statistic)
+    with pytest.raises(ValueError, match="mann-kendall"):
+        from sim.study.stats import mann_kendall
+
+        mann_kendall([1.0, 2.0])
