@@ -10,7 +10,7 @@ from typing import Any
 from sim.study.config import ScaleTable
 from sim.study.tasks import Task, TaskResult
 
-STUDY_NAMES = ("rlpower", "online-offline", "directed", "swap")
+STUDY_NAMES = ("rlpower", "online-offline", "directed", "swap", "lamarck")
 
 
 @dataclass(frozen=True)
@@ -51,4 +51,8 @@ def study_definition(name: str) -> StudyDefinition:
             swap.write_report,
             swap.followup_tasks,
         )
+    if name == "lamarck":
+        from sim.study import lamarck as lm
+
+        return StudyDefinition(name, lm.parse_params, lm.make_tasks, lm.run_task, lm.write_report)
     raise ValueError(f"study {name!r} is not one of {', '.join(STUDY_NAMES)}")
