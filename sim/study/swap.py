@@ -4,14 +4,17 @@ A robot is a body and a CPPN brain. A CPPN writes a CPG for any body (`cpg_from_
 it at that body's hinge coordinates), so the brain of robot j moves to body i as it is, as in
 §7.3 ("the CPPN of robot A can be inserted into robot B and induce a controller (a CPG) that
 fits the morphology of robot B"). Robots come from a source per group:
-- `random` (group 1): random valid bodies (genome.variation, Table 3.1), each with the best
-  CPPN that HyperNEAT found on it (`cpg_trials.learn_cpg`, speed as fitness, §7.4);
-- `evolved` (group 2): the best robots of Lamarckian evolution runs (lineages) of
-  `sim.study.evolution` (the `lamarck` study's evolution with lifetime learning).
+- `random` (group 1): random bodies drawn like the first generation of an evolution (the
+  `evolution` settings' body generator and minimum of active hinges), each with the best CPPN
+  HyperNEAT found on it with the evolution's learning (budget, HyperNEAT settings; speed as
+  fitness, §7.4), from random minimal CPPNs;
+- `evolved` (group 2): the fittest N of every robot born in `lineages` Lamarckian evolutions
+  (`sim.study.evolution.evolve`; §7.4: "the best 25 from the total 600 robots").
 Two stages: the source tasks (one per random robot, one per lineage) and, once a group's are
 all finished, one follow-up task per body i that plays every brain j on it in a fresh trial
 (f_ii too, not the learning's number). Trials are deterministic functions of (body, brain,
-settings), so every pairing is played once. The report builds F, Delta, D, their standard
+settings), so every pairing is played once. Learning, evolution and the matrix use the same
+trials (the study's evaluation_s and settle_s). The report builds F, Delta, D, their standard
 deviations (Table 7.1), the heat maps (Figure 7.5) and tree edit distances (Figure 7.6).
 """
 
@@ -24,37 +27,20 @@ from typing import Any
 import numpy as np
 
 from firmware.brains.cppn import CPPN
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
 from genome.formats import format_genome, parse_text
 from genome.genome import Genome
 from genome.variation import random_genome
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
-from sim.study.cpg_trials import (
-    Fitness,
-    TrialSettings,
-    cpg_trial,
-    learn_cpg,
-    online_fitness,
-    speed_fitness,
-)
+from sim.study.cpg_trials import TrialSettings, cpg_trial, learn_cpg, speed_fitness
+from sim.study.evolution import EvolutionSettings, evolve
 from sim.study.tasks import Task, TaskResult
 
 STUDY = "swap"
 GROUPS = ("random", "evolved")
-FITNESS: dict[str, Fitness] = {"speed": speed_fitness, "online": online_fitness}
-KEYS = (
-    "groups",
-    "robots",
-    "seed",
-    "evaluation_s",
-    "settle_s",
-    "fitness",
-    "learning_evaluations",
-    "min_hinges",
-    "hyperneat",
-    "evolution",
-)
-MAX_BODY_DRAWS = 1000
+KEYS = ("groups", "robots", "seed", "evaluation_s", "settle_s", "evolution")
+STUDY_SET_EVOLUTION = ("evaluation_s", "settle_s")
+DEFAULT_LINEAGES = 3
 
 
 def parse_params(table: ScaleTable) -> dict[str, Any]:
@@ -63,44 +49,48 @@ def parse_params(table: ScaleTable) -> dict[str, Any]:
     groups = list(table.strings("groups", GROUPS))
     if len(set(groups)) != len(groups):
         raise StudyConfigError(f"{table.where}.groups: a group is listed twice")
-    fitness = str(table.get("fitness", str, "speed"))
-    if fitness not in FITNESS:
-        raise StudyConfigError(f"{table.where}.fitness: {fitness!r} is not one of speed, online")
-    hyperneat = dict(table.get("hyperneat", dict, {"population_size": 10}))
-    try:
-        HyperNEATSettings.from_json(hyperneat, "hyperneat")
-    except ValueError as error:
-        raise StudyConfigError(f"{table.where}.{error}") from None
     params: dict[str, Any] = {
         "groups": groups,
         "robots": table.count("robots", low=2),
         "seed": int(table.get("seed", int)),
         "evaluation_s": table.positive("evaluation_s"),
         "settle_s": float(table.get("settle_s", (int, float), 1.0)),
-        "fitness": fitness,
-        "learning_evaluations": table.count("learning_evaluations"),
-        "min_hinges": table.count("min_hinges", 1),
-        "hyperneat": hyperneat,
     }
     if params["settle_s"] < 0.0:
         raise StudyConfigError(f"{table.where}.settle_s: must be >= 0")
+    params["lineages"], params["evolution"] = parse_evolution(table, params)
     if "evolved" in groups:
-        params["evolution"] = parse_evolution(table)
-    elif "evolution" in table.values:
-        raise StudyConfigError(f"{table.where}.evolution: only used with the 'evolved' group")
+        settings = EvolutionSettings.from_json(params["evolution"])
+        if params["lineages"] * settings.robots * settings.generations < params["robots"]:
+            raise StudyConfigError(
+                f"{table.where}.evolution: fewer robots are born than the group needs"
+            )
     return params
 
 
-def parse_evolution(table: ScaleTable) -> dict[str, Any]:
-    """The `evolution` table of the `evolved` group (checked by the evolution module)."""
-    raise StudyConfigError(
-        f"{table.where}.groups: 'evolved' (group 2) needs a Lamarckian evolution that returns "
-        "its robots (body genome, best CPPN, fitness); sim.study.evolution does not offer one "
-        "yet, so run the 'random' group only"
-    )
+def parse_evolution(table: ScaleTable, params: dict[str, Any]) -> tuple[int, dict[str, Any]]:
+    """(lineages, evolution settings JSON) from the `evolution` table.
+
+    Its keys are `lineages` and those of `sim.study.evolution.EvolutionSettings` (robots,
+    generations, budget, hyperneat, body limits, ...); the trials are the study's.
+    """
+    where = f"{table.where}.evolution"
+    evolution = dict(table.get("evolution", dict, {"lineages": DEFAULT_LINEAGES}))
+    for key in STUDY_SET_EVOLUTION:
+        if key in evolution:
+            raise StudyConfigError(f"{where}.{key}: set by the study (its trials), not here")
+    lineages = evolution.pop("lineages", DEFAULT_LINEAGES)
+    if isinstance(lineages, bool) or not isinstance(lineages, int) or lineages < 1:
+        raise StudyConfigError(f"{where}.lineages: expected an integer >= 1, got {lineages!r}")
+    settings = {**evolution, "evaluation_s": params["evaluation_s"], "settle_s": params["settle_s"]}
+    try:
+        checked = EvolutionSettings.from_json(settings, where)
+    except ValueError as error:
+        raise StudyConfigError(str(error)) from None
+    return lineages, checked.to_json()
 
 
-# --- genomes and robots as JSON ---------------------------------------------------------
+# --- genomes and trials -------------------------------------------------------------------
 
 
 def genome_text(genome: Genome) -> str:
@@ -122,23 +112,27 @@ def trial_settings(params: dict[str, Any]) -> TrialSettings:
 
 
 def source_task_ids(params: dict[str, Any], group: str) -> list[str]:
-    """The tasks that make a group's robots."""
+    """The tasks that make a group's robots: one per random robot, one per lineage."""
     if group == "random":
         return [f"random/robot{k}" for k in range(params["robots"])]
+    if group == "evolved":
+        return [f"evolved/lineage{k}" for k in range(params["lineages"])]
     raise ValueError(f"swap: no source for group {group!r}")
 
 
-def _common(params: dict[str, Any]) -> dict[str, Any]:
-    keys = ("evaluation_s", "settle_s", "fitness", "learning_evaluations", "min_hinges")
-    return {k: params[k] for k in keys} | {"hyperneat": params["hyperneat"]}
-
-
 def make_tasks(params: dict[str, Any]) -> list[Task]:
-    """Stage 1: one task per random robot (and per lineage of the evolved group)."""
+    """Stage 1: one task per random robot and one per lineage of the evolved group."""
     tasks = []
     for group in params["groups"]:
+        phase = "learn" if group == "random" else "evolve"
         for index, task_id in enumerate(source_task_ids(params, group)):
-            task_params = {**_common(params), "phase": "learn", "group": group, "index": index}
+            task_params = {
+                "phase": phase,
+                "group": group,
+                "index": index,
+                "robots": params["robots"],
+                "evolution": params["evolution"],
+            }
             tasks.append(Task(STUDY, task_id, task_seed(params["seed"], task_id), task_params))
     return tasks
 
@@ -146,34 +140,44 @@ def make_tasks(params: dict[str, Any]) -> list[Task]:
 def group_robots(
     params: dict[str, Any], results: dict[str, TaskResult], group: str
 ) -> list[dict[str, Any]] | None:
-    """A group's robots ({label, genome, cppn, fitness}), or None while its sources run."""
+    """A group's robots ({label, genome, cppn, fitness}), or None while its sources run.
+
+    The evolved group takes the fittest `robots` of every robot born in all lineages; ties go
+    to the earlier label.
+    """
     ids = source_task_ids(params, group)
     if not all(i in results for i in ids):
         return None
     if group == "random":
         return [results[i].summary["robot"] for i in ids]
-    raise ValueError(f"swap: no source for group {group!r}")
+    pool = [r for i in ids for r in results[i].summary["best"]]
+    pool.sort(key=lambda r: (-r["fitness"], r["label"]))
+    return pool[: params["robots"]]
 
 
-def random_body_genome(rng: np.random.Generator, min_hinges: int, name: str) -> tuple[Genome, int]:
-    """A random valid body with at least `min_hinges` active hinges, and how many were drawn."""
-    for draw in range(1, MAX_BODY_DRAWS + 1):
-        genome = random_genome(rng, name=name)
-        if len(genome.body.active_hinges()) >= min_hinges:
+def random_body_genome(
+    rng: np.random.Generator, settings: EvolutionSettings, name: str
+) -> tuple[Genome, int]:
+    """A random body as in an evolution's first generation, and how many were drawn."""
+    for draw in range(1, settings.max_attempts + 1):
+        genome = random_genome(rng, settings.variation, name=name)
+        if len(genome.body.active_hinges()) >= settings.min_active_hinges:
             return genome, draw
-    raise ValueError(f"swap: no random body with {min_hinges} hinges in {MAX_BODY_DRAWS} draws")
+    raise ValueError(
+        f"swap: no random body with {settings.min_active_hinges} active hinges in "
+        f"{settings.max_attempts} draws (raise evolution.mu_parts or max_parts)"
+    )
 
 
 def learn_robot(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Group 1, robot k: a random body and the best CPPN HyperNEAT finds on it."""
     p = task.params
+    settings = EvolutionSettings.from_json(p["evolution"], f"{task.task_id}.evolution")
     rng = np.random.default_rng(task.seed)
     label = str(p["index"] + 1)
-    genome, draws = random_body_genome(rng, p["min_hinges"], f"random-{label}")
-    learner = HyperNEAT(rng, HyperNEATSettings.from_json(p["hyperneat"], "hyperneat"))
-    run = learn_cpg(
-        genome.body, learner, p["learning_evaluations"], FITNESS[p["fitness"]], trial_settings(p)
-    )
+    genome, draws = random_body_genome(rng, settings, f"random-{label}")
+    learner = HyperNEAT(rng, settings.hyperneat)
+    run = learn_cpg(genome.body, learner, settings.budget, speed_fitness, settings.trial)
     if run.best_cppn is None:
         raise ValueError(f"swap {task.task_id}: learning made no evaluation")
     best_at = next(r["evaluation"] for r in run.records if r["fitness"] >= run.best_fitness)
@@ -196,6 +200,36 @@ def learn_robot(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     return summary, run.records
 
 
+def evolve_lineage(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Group 2, lineage k: one evolution; its fittest `robots` robots and a record per robot."""
+    p = task.params
+    settings = EvolutionSettings.from_json(p["evolution"], f"{task.task_id}.evolution")
+    born = list(evolve(settings, task.seed).robots())
+    ranked = sorted((r for r in born if r.best_cppn is not None), key=lambda r: (-r.fitness, r.id))
+    best = [
+        {
+            "label": f"{p['index'] + 1}-{r.id}",
+            "genome": r.genome_json,
+            "cppn": r.best_cppn,
+            "fitness": r.fitness,
+        }
+        for r in ranked[: p["robots"]]
+    ]
+    records = [
+        {
+            "robot": r.id,
+            "generation": r.generation,
+            "fitness": r.fitness,
+            "parts": r.parts,
+            "hinges": r.hinges,
+            "invalid": r.invalid,
+        }
+        for r in born
+    ]
+    summary = {"group": p["group"], "index": p["index"], "born": len(born), "best": best}
+    return summary, records
+
+
 # --- stage 2: the swap matrix, one task per body -----------------------------------------
 
 
@@ -215,28 +249,29 @@ def followup_tasks(params: dict[str, Any], results: dict[str, TaskResult]) -> li
         for row, robot in enumerate(robots):
             task_id = matrix_task_id(group, row)
             task_params = {
-                **_common(params),
                 "phase": "row",
                 "group": group,
                 "row": row,
                 "label": robot["label"],
                 "genome": robot["genome"],
                 "brains": brains,
+                "evaluation_s": params["evaluation_s"],
+                "settle_s": params["settle_s"],
             }
             tasks.append(Task(STUDY, task_id, task_seed(params["seed"], task_id), task_params))
     return tasks
 
 
 def evaluate_row(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """f_ij for body i = this task's body and every brain j, each in a fresh trial."""
+    """f_ij (speed, m/s) for body i = this task's body and every brain j, in fresh trials."""
     p = task.params
     genome = genome_from_text(p["genome"], f"{task.task_id}.genome")
-    fitness, settings = FITNESS[p["fitness"]], trial_settings(p)
+    settings = trial_settings(p)
     values, records = [], []
     for column, data in enumerate(p["brains"]):
         cppn = CPPN.from_json(data, f"{task.task_id}.brains[{column}]")
         trajectory = cpg_trial(genome.body, cppn, settings)
-        value = fitness(trajectory)
+        value = speed_fitness(trajectory)
         invalid = value is None or not math.isfinite(value)
         score = 0.0 if invalid or value is None else value
         values.append(score)
@@ -245,7 +280,6 @@ def evaluate_row(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
                 "body": p["row"],
                 "brain": column,
                 "fitness": score,
-                "speed_m_s": trajectory.speed_m_s,
                 "distance_m": trajectory.distance_m,
                 "path_m": trajectory.path_m,
                 "invalid": invalid,
@@ -267,6 +301,8 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     phase = task.params["phase"]
     if phase == "learn":
         return learn_robot(task)
+    if phase == "evolve":
+        return evolve_lineage(task)
     if phase == "row":
         return evaluate_row(task)
     raise ValueError(f"swap {task.task_id}: unknown phase {phase!r}")

@@ -13,7 +13,7 @@ from genome.geometry import poses
 from genome.parts import PartType
 from genome.tree_distance import tree_edit_distance
 from sim.study.plotting import markdown_table, p_text, save
-from sim.study.swap import genome_from_text, group_robots, matrix_task_id
+from sim.study.swap import genome_from_text, group_robots, matrix_task_id, source_task_ids
 from sim.study.swap_matrices import FloatArray, SwapMatrices, best_own_counts, swap_matrices
 from sim.study.tasks import TaskResult
 
@@ -33,8 +33,8 @@ PART_COLOURS = {
 
 
 def fitness_unit(params: dict[str, Any]) -> tuple[float, str]:
-    """(scale, unit) the report shows fitness values in."""
-    return (100.0, "cm/s") if params["fitness"] == "speed" else (1.0, "m (eq. 3.1)")
+    """(scale, unit) the report shows fitness values in: speeds in cm/s."""
+    return 100.0, "cm/s"
 
 
 def group_matrix(params: dict[str, Any], results: dict[str, TaskResult], group: str) -> FloatArray:
@@ -153,6 +153,28 @@ def _figure_learning(curves: list[tuple[str, list[float]]], unit: str) -> Any:
     return figure
 
 
+def _figure_evolution(params: dict[str, Any], results: dict[str, TaskResult]) -> Any:
+    import matplotlib.pyplot as plt
+
+    scale, unit = fitness_unit(params)
+    figure, ax = plt.subplots(figsize=(6.5, 4.0))
+    for k, task_id in enumerate(source_task_ids(params, "evolved")):
+        by_generation: dict[int, list[float]] = {}
+        for record in results[task_id].records:
+            by_generation.setdefault(record["generation"], []).append(scale * record["fitness"])
+        x = sorted(by_generation)
+        line = ax.plot(x, [max(by_generation[g]) for g in x], label=f"lineage {k + 1} max")
+        colour = line[0].get_color()
+        mean = [float(np.mean(by_generation[g])) for g in x]
+        ax.plot(x, mean, linestyle="--", color=colour, label=f"lineage {k + 1} mean")
+    ax.set_xlabel("generation")
+    ax.set_ylabel(f"fitness ({unit})")
+    ax.set_title("Group 2: Lamarckian evolution (fitness = best learned speed)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return figure
+
+
 def draw_body(ax: Any, body: Body) -> None:
     """A top-down sketch of a body at rest: one rectangle per part, coloured by type."""
     from matplotlib.patches import Rectangle
@@ -213,18 +235,29 @@ def write_swap_report(
         "",
         f"{n} robots per group; every body plays every brain: {n} x {n} trials of "
         f"{params['evaluation_s']:g} s (after a {params['settle_s']:g} s settle) per group. "
-        f"Fitness: {params['fitness']} ({unit}). A brain is a CPPN; on another body it writes "
+        f"Fitness: straight-line speed ({unit}). A brain is a CPPN; on another body it writes "
         "that body's CPG (`cpg_from_cppn`), as in §7.3. f_ii is measured again in the matrix.",
         "",
     ]
+    e = params["evolution"]
+    hyperneat = e["hyperneat"]["population_size"]
     if "random" in groups:
         lines += [
-            f"Group 1: random valid bodies (Table 3.1 variation, >= {params['min_hinges']} "
-            f"active hinges), each brain the best of {params['learning_evaluations']} HyperNEAT "
-            f"evaluations on its body (settings {params['hyperneat']}).",
+            f"Group 1: random bodies drawn like an evolution's first generation "
+            f"({e['min_parts']}-{e['max_parts']} parts, N({e['mu_parts']:g}, "
+            f"{e['sigma_parts']:g}) parts wanted, >= {e['min_active_hinges']} active hinges), "
+            f"each brain the best of {e['budget']} HyperNEAT evaluations on its body "
+            f"({hyperneat} CPPNs per generation, random minimal CPPNs to start).",
             "",
         ]
-
+    if "evolved" in groups:
+        lines += [
+            f"Group 2: the fittest {n} of all robots born in {params['lineages']} "
+            f"{e['inheritance']} lineages of {e['robots']} robots x {e['generations']} "
+            f"generations (each robot learns for {e['budget']} HyperNEAT evaluations, seeded "
+            f"{e['scheme']} from its parents; `sim.study.evolution`).",
+            "",
+        ]
     lines += ["## Table 7.1: mean standard deviation of the improvements", ""]
     header = ["", *(f"{GROUP_TITLES[g]}" for g in groups), *(f"thesis, {g}" for g in groups)]
     rows = [
@@ -387,6 +420,15 @@ def write_swap_report(
             "## Group 1: learning the brains",
             "",
             "![learning curves](swap_learning.png)",
+            "",
+        ]
+
+    if "evolved" in groups:
+        save(_figure_evolution(params, results), out / "swap_evolution.png")
+        lines += [
+            "## Group 2: the evolution runs",
+            "",
+            "![evolution](swap_evolution.png)",
             "",
         ]
 

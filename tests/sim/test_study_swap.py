@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sim.study.config import StudyConfigError, load_scale
-from sim.study.runner import run_study
+from sim.study.runner import StudyOutcome, run_study
 from sim.study.store import ResultStore
 from sim.study.swap import parse_params
 from sim.study.swap_matrices import best_own_counts, swap_matrices
@@ -18,19 +18,18 @@ from sim.study.tasks import TaskResult
 TINY = """
 study = "swap"
 [scales.ci]
-groups = ["random"]
+groups = ["random", "evolved"]
 robots = 3
-learning_evaluations = 4
 evaluation_s = 0.6
 settle_s = 0.2
 seed = 11
-hyperneat = { population_size = 2 }
+evolution = { lineages = 2, robots = 2, generations = 2, budget = 3 }
 [scales.paper]
-groups = ["random"]
+groups = ["random", "evolved"]
 robots = 25
-learning_evaluations = 1000
 evaluation_s = 30.0
 seed = 11
+evolution = { lineages = 3, robots = 20, generations = 10, budget = 1000 }
 """
 
 
@@ -70,49 +69,72 @@ def test_delta_d_and_their_deviations_match_a_hand_computation() -> None:
         swap_matrices(np.zeros((2, 3)))
 
 
-def test_two_stage_run_measures_every_pairing_and_reports(tmp_path: Path) -> None:
-    config = _config(tmp_path)
-    outcome = run_study("swap", "ci", out=tmp_path / "run", workers=2, config_file=config)
-    assert outcome.complete and outcome.total_tasks == 6
-    results = _stored(tmp_path / "run", config)
-    assert sorted(results) == [f"random/{kind}{k}" for kind in ("body", "robot") for k in range(3)]
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[StudyOutcome, Path]:
+    """The tiny study run once, uninterrupted, on 2 workers: (outcome, config)."""
+    folder = tmp_path_factory.mktemp("swap")
+    config = _config(folder)
+    return run_study("swap", "ci", out=folder / "run", workers=2, config_file=config), config
+
+
+def test_two_stage_run_measures_every_pairing_and_reports(
+    whole_run: tuple[StudyOutcome, Path],
+) -> None:
+    outcome, config = whole_run
+    assert outcome.complete and outcome.total_tasks == 3 + 2 + 2 * 3
+    folder = outcome.database.parent
+    results = _stored(folder, config)
+    for group, source in (("random", "robot"), ("evolved", "lineage")):
+        assert {k for k in results if k.startswith(f"{group}/{source}")}
+        robots = [results[f"{group}/body{i}"].summary for i in range(3)]
+        assert [r["row"] for r in robots] == [0, 1, 2]
+        for i, row in enumerate(robots):
+            records = results[f"{group}/body{i}"].records
+            assert len(row["fitness"]) == 3
+            assert [(r["body"], r["brain"]) for r in records] == [(i, j) for j in range(3)]
+    # f_ii again in a fresh trial equals what learning measured (deterministic trials).
     for i in range(3):
-        row = results[f"random/body{i}"]
-        assert len(row.summary["fitness"]) == 3
-        assert [(r["body"], r["brain"]) for r in row.records] == [(i, j) for j in range(3)]
-        # f_ii again in a fresh trial equals what learning measured (deterministic trials).
         learned = results[f"random/robot{i}"].summary["robot"]["fitness"]
-        assert row.summary["fitness"][i] == learned
-    bodies = {results[f"random/robot{k}"].summary["robot"]["genome"] for k in range(3)}
-    assert len(bodies) == 3
+        assert results[f"random/body{i}"].summary["fitness"][i] == learned
+    # Group 2: the fittest 3 of all 2 x 2 x 2 robots born, each f_ii what evolution measured.
+    born = [r for k in range(2) for r in results[f"evolved/lineage{k}"].records]
+    assert len(born) == 8
+    fittest = sorted((r["fitness"] for r in born), reverse=True)[:3]
+    diagonal = [results[f"evolved/body{i}"].summary["fitness"][i] for i in range(3)]
+    assert diagonal == fittest
+    labels = [results[f"evolved/body{i}"].summary["label"] for i in range(3)]
+    assert len(set(labels)) == 3
     assert outcome.report is not None
     text = outcome.report.read_text(encoding="utf-8")
-    for heading in ("Table 7.1", "Figure 7.5", "Figure 7.6", "0.71", "0.97"):
+    for heading in ("Table 7.1", "Figure 7.5", "Figure 7.6", "0.71", "0.97", "0.91", "0.98"):
         assert heading in text
-    for name in ("fig7_5", "fig7_6", "distance", "learning", "robots_random"):
-        assert (tmp_path / "run" / f"swap_{name}.png").stat().st_size > 5000
+    names = ("fig7_5", "fig7_6", "distance", "learning", "evolution", "robots_random")
+    for name in (*names, "robots_evolved"):
+        assert (folder / f"swap_{name}.png").stat().st_size > 5000
 
 
-def test_interrupted_run_resumes_into_stage_two_with_the_same_numbers(tmp_path: Path) -> None:
+def test_interrupted_run_resumes_into_stage_two_with_the_same_numbers(
+    tmp_path: Path, whole_run: tuple[StudyOutcome, Path]
+) -> None:
     config = _config(tmp_path)
     first = run_study(
         "swap", "ci", out=tmp_path / "cut", workers=1, max_tasks=2, config_file=config
     )
-    assert not first.complete and first.new_tasks == 2 and first.total_tasks == 3
+    assert not first.complete and first.new_tasks == 2 and first.total_tasks == 5
     second = run_study(
-        "swap", "ci", out=tmp_path / "cut", workers=2, max_tasks=2, config_file=config
+        "swap", "ci", out=tmp_path / "cut", workers=2, max_tasks=4, config_file=config
     )
-    # The last robot, then the first matrix row: stage 2 starts within the same run.
-    assert not second.complete and second.new_tasks == 2 and second.total_tasks == 6
+    # The rest of stage 1, then a first matrix row: stage 2 starts within the same run.
+    assert not second.complete and second.new_tasks == 4 and second.total_tasks == 11
     with sqlite3.connect(tmp_path / "cut" / "results.sqlite") as db:
         done = {row[0] for row in db.execute("SELECT task_id FROM tasks")}
-    assert len(done) == 4 and {"random/robot0", "random/robot1", "random/robot2"} <= done
-    third = run_study("swap", "ci", out=tmp_path / "cut", workers=2, config_file=config)
-    assert third.complete and third.resumed_tasks == 4 and third.new_tasks == 2
-    whole = run_study("swap", "ci", out=tmp_path / "whole", workers=1, config_file=config)
-    assert whole.complete
+    assert len(done) == 6 and {"evolved/lineage0", "evolved/lineage1", "random/robot2"} <= done
+    third = run_study("swap", "ci", out=tmp_path / "cut", workers=1, config_file=config)
+    assert third.complete and third.resumed_tasks == 6 and third.new_tasks == 5
+    # Interrupted twice, 1 and 2 workers: the same numbers as one uninterrupted run.
+    whole, _ = whole_run
     assert _numbers(_stored(tmp_path / "cut", config)) == _numbers(
-        _stored(tmp_path / "whole", config)
+        _stored(whole.database.parent, config)
     )
 
 
@@ -120,11 +142,17 @@ def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
     bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 3\nrobot = 4"))
     with pytest.raises(StudyConfigError, match=r"swap.toml:scales.ci: unknown key 'robot'"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
-    bad = _config(tmp_path, TINY.replace('groups = ["random"]', 'groups = ["random", "odd"]', 1))
+    bad = _config(tmp_path, TINY.replace('groups = ["random", "evolved"]', 'groups = ["odd"]', 1))
     with pytest.raises(StudyConfigError, match="groups: 'odd' is not one of random, evolved"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
-    bad = _config(tmp_path, TINY.replace("population_size = 2", "population = 2"))
-    with pytest.raises(StudyConfigError, match="hyperneat: unknown settings population"):
+    bad = _config(tmp_path, TINY.replace("budget = 3 }", "budget = 3, evaluation_s = 2.0 }", 1))
+    with pytest.raises(StudyConfigError, match=r"evolution\.evaluation_s: set by the study"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
+    bad = _config(tmp_path, TINY.replace("budget = 3 }", "budget = 3, budgte = 2 }", 1))
+    with pytest.raises(StudyConfigError, match="evolution: unknown key 'budgte'"):
+        run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
+    bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 9"))
+    with pytest.raises(StudyConfigError, match="fewer robots are born than the group needs"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
     bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 1"))
     with pytest.raises(StudyConfigError, match="robots: must be >= 2"):
