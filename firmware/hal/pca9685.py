@@ -5,8 +5,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
 from firmware.hal.buses import DeviceError, SMBusLike
 from firmware.hal.pins import PCA9685_ADDRESS
 
@@ -131,10 +129,13 @@ class PCA9685:
         return min(max(counts, 0), STEPS - 1)
 
     def pulse_counts_of(self, pulses_us: Sequence[float]) -> list[int]:
-        """`pulse_counts` of several pulse widths (the same arithmetic, elementwise)."""
-        raw = np.rint(np.asarray(pulses_us, dtype=float) * 1e-6 / self.period_s * STEPS)
-        counts: list[int] = np.minimum(np.maximum(raw, 0.0), STEPS - 1).astype(np.int64).tolist()
-        return counts
+        """`pulse_counts` of several pulse widths (the same arithmetic, elementwise).
+
+        A plain loop: for the 16 channels at most, cheaper than numpy's per-call overhead.
+        """
+        period, top = self.period_s, STEPS - 1
+        counts = [round(pulse * 1e-6 / period * STEPS) for pulse in pulses_us]
+        return [(top if c > top else c) if c >= 0 else 0 for c in counts]
 
     def set_pwm(self, channel: int, on: int, off: int) -> None:
         """Write a channel's ON and OFF counts (0..4095) in one block write."""

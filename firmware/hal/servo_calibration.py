@@ -129,6 +129,20 @@ class CalibrationTable:
         limits = [c.angle_limits_rad for c in cals]
         self.angle_low = np.array([low for low, _ in limits])
         self.angle_high = np.array([high for _, high in limits])
+        # Per servo, for the plain loop: sign, trim, range, zero, +span, -span, min, max pulse.
+        self._rows = list(
+            zip(
+                self._sign.tolist(),
+                self._trim.tolist(),
+                self._range.tolist(),
+                self._zero.tolist(),
+                self._plus_span.tolist(),
+                self._minus_span.tolist(),
+                self._minus.tolist(),
+                self._plus.tolist(),
+                strict=True,
+            )
+        )
 
     def __len__(self) -> int:
         return len(self.calibrations)
@@ -145,3 +159,24 @@ class CalibrationTable:
         pulse: NDArray[np.float64] = self._zero + span * (servo / self._range)
         np.minimum(np.maximum(pulse, self._minus, out=pulse), self._plus, out=pulse)
         return pulse
+
+    def rounded_pulses_us(self, angles_rad: Sequence[float]) -> list[int]:
+        """`pulses_us` rounded to whole microseconds (half to even, like np.rint).
+
+        The same arithmetic element by element in a plain loop: for a robot's 16 servos at
+        most this is cheaper than numpy's per-call overhead.
+        """
+        out = []
+        # Conditional expressions are min(max(x, low), high) without two builtin calls.
+        for angle, (sign, trim, top, zero, plus_span, minus_span, low, high) in zip(
+            angles_rad, self._rows, strict=True
+        ):
+            if not math.isfinite(angle):
+                raise ValueError(f"servo angles {list(angles_rad)} are not all finite")
+            servo = sign * angle + trim
+            servo = -top if -top > servo else servo
+            servo = top if top < servo else servo
+            pulse = zero + (plus_span if servo >= 0.0 else minus_span) * (servo / top)
+            pulse = low if low > pulse else pulse
+            out.append(round(high if high < pulse else pulse))
+        return out

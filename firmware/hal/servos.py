@@ -137,20 +137,31 @@ class PCA9685Servos:
             raise ValueError(f"PCA9685 channels {list(channels)} are not all within 0..15")
         sent = self._sent
         counts = self.pca.pulse_counts_of(pulses_us)
-        changed = [(ch, c) for ch, c in zip(channels, counts, strict=True) if sent[ch] != c]
-        changed.sort()
-        start = 0
-        for i in range(1, len(changed) + 1):
-            if (
-                i == len(changed)
-                or changed[i][0] != changed[i - 1][0] + 1
-                or i - start == BLOCK_MAX_CHANNELS
-            ):
-                run = changed[start:i]
-                values = [c for _, c in run]
-                write = partial(self.pca.set_channels, run[0][0], values)
-                self._write([ch for ch, _ in run], values, write)
-                start = i
+        changed = sorted((ch, c) for ch, c in zip(channels, counts, strict=True) if sent[ch] != c)
+        if not changed:
+            return
+        first, run = changed[0][0], [changed[0][1]]
+        for channel, count in changed[1:]:
+            if channel == first + len(run) and len(run) < BLOCK_MAX_CHANNELS:
+                run.append(count)
+                continue
+            self._write_run(first, run)
+            first, run = channel, [count]
+        self._write_run(first, run)
+
+    def _write_run(self, first: int, counts: list[int]) -> None:
+        """One block write of consecutive channels from `first`; a failure marks them unknown."""
+        try:
+            self.pca.set_channels(first, counts)
+        except OSError as error:
+            write = partial(self.pca.set_channels, first, counts)
+            try:
+                retry_after_failure(error, write, self._policy, self._sleep)
+            except OSError:
+                self.write_failures += 1
+                self._sent[first : first + len(counts)] = [_UNKNOWN] * len(counts)
+                return
+        self._sent[first : first + len(counts)] = counts
 
     def _write(self, channels: list[int], counts: list[int], write: Callable[[], None]) -> None:
         try:
@@ -208,9 +219,10 @@ class ServoBank:
         self._low, self._high = self._table.angle_low, self._table.angle_high
         self._limits = np.stack([self._low, self._high], axis=1)
         self._channels = self._table.channels.tolist()
-        self._full_speed = np.full(self.servo_count, max_speed_rad_s)
         start = np.zeros(len(self.calibrations)) if start_angles is None else start_angles
-        self._positions = self._checked(start, "start_angles")
+        self._positions_list: list[float] = self._checked(start, "start_angles").tolist()
+        self._low_list: list[float] = self._low.tolist()
+        self._high_list: list[float] = self._high.tolist()
         self._relaxed = True
         self._ramped = False  # every servo enabled and at full speed since the last start
         self._since_start = 0.0
@@ -223,7 +235,7 @@ class ServoBank:
     @property
     def positions(self) -> NDArray[np.float64]:
         """Where each servo was last sent (rad), or is assumed to be while relaxed."""
-        return self._positions.copy()
+        return np.array(self._positions_list)
 
     @property
     def relaxed(self) -> bool:
@@ -240,10 +252,12 @@ class ServoBank:
         return self.max_speed_rad_s * fraction
 
     def command(self, targets_rad: ArrayLike, dt: float) -> NDArray[np.float64]:
-        """Move every servo toward its target for one tick of `dt` seconds; new positions."""
-        targets = np.minimum(
-            np.maximum(self._checked(targets_rad, "targets"), self._low), self._high
-        )
+        """Move every servo toward its target for one tick of `dt` seconds; new positions.
+
+        Plain loops over the servos (at most 16): cheaper than numpy's per-call overhead,
+        on the Pi as in the simulated twin, with the same float arithmetic.
+        """
+        wanted = self._checked_list(targets_rad, "targets")
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"ServoBank.command: dt must be > 0, got {dt}")
         if self._relaxed:
@@ -251,24 +265,34 @@ class ServoBank:
             self._ramped = False
             self._since_start = 0.0
         self._since_start += dt
-        if self._ramped:
-            limits = self._full_speed
-        else:
-            limits = self.speed_limits()
+        limits: list[float] | None = None
+        if not self._ramped:
+            ramp = self.speed_limits()
             # Time only grows, so once every limit is at full speed it stays there.
-            self._ramped = bool(np.all(limits == self.max_speed_rad_s))
-        bound = limits * dt
-        step = np.minimum(np.maximum(targets - self._positions, -bound), bound)
-        self._positions = self._positions + step
-        pulses = np.rint(self._table.pulses_us(self._positions)).astype(np.int64)
-        if self._ramped:
-            self.backend.set_pulses_us(self._channels, pulses.tolist())
+            self._ramped = bool(np.all(ramp == self.max_speed_rad_s))
+            if not self._ramped:
+                limits = ramp.tolist()
+        full = self.max_speed_rad_s * dt
+        positions = []
+        # Conditional expressions are min(max(x, low), high) without two builtin calls.
+        for i, (target, low, high, position) in enumerate(
+            zip(wanted, self._low_list, self._high_list, self._positions_list, strict=True)
+        ):
+            bound = full if limits is None else limits[i] * dt
+            target = low if low > target else target
+            step = (high if high < target else target) - position
+            step = -bound if -bound > step else step
+            positions.append(position + (bound if bound < step else step))
+        self._positions_list = positions
+        pulses = self._table.rounded_pulses_us(positions)
+        if limits is None:
+            self.backend.set_pulses_us(self._channels, pulses)
         else:
-            enabled = limits > 0.0
+            enabled = [i for i, limit in enumerate(limits) if limit > 0.0]
             self.backend.set_pulses_us(
-                self._table.channels[enabled].tolist(), pulses[enabled].tolist()
+                [self._channels[i] for i in enabled], [pulses[i] for i in enabled]
             )
-        return self.positions
+        return np.array(positions)
 
     def relax(self) -> None:
         """Switch every servo's pulses off; the next command ramps up again."""
@@ -291,9 +315,22 @@ class ServoBank:
         for tick in range(1, math.ceil(worst_s / tick_s) + 2):
             self.command(goal, tick_s)
             self._sleep(tick_s)
-            if np.allclose(self._positions, goal, rtol=0.0, atol=1e-9):
+            if np.allclose(self._positions_list, goal, rtol=0.0, atol=1e-9):
                 return tick
         raise AssertionError("unreachable: the slew limit reaches any pose within worst_s")
+
+    def _checked_list(self, values: ArrayLike, name: str) -> list[float]:
+        """`_checked` as a list of floats (a float array of the right shape goes straight)."""
+        if not (
+            isinstance(values, np.ndarray)
+            and values.dtype == np.float64
+            and values.shape == (self.servo_count,)
+        ):
+            values = self._checked(values, name)
+        floats: list[float] = values.tolist()
+        if not all(map(math.isfinite, floats)):
+            raise ValueError(f"ServoBank: {name} contain non-finite values: {floats}")
+        return floats
 
     def _checked(self, values: ArrayLike, name: str) -> NDArray[np.float64]:
         array = np.asarray(values, dtype=float)
