@@ -1,0 +1,50 @@
+"""The `lamarck` report: one section per part that ran (see lamarck_report_*)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sim.study.tasks import TaskResult
+
+
+def write_lamarck_report(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md and lamarck_*.png in `out`."""
+    from sim.study.lamarck_report_evolution import evolution_section
+    from sim.study.lamarck_report_learners import learners_section
+    from sim.study.lamarck_report_offspring import offspring_section
+
+    out.mkdir(parents=True, exist_ok=True)
+    wall = sum(r.wall_s for r in results.values())
+    lines = [
+        "# Lifetime learning, Lamarckian and Darwinian evolution in the twin (thesis ch. 8-10)",
+        "",
+        f"Made by `{command}`." if command else "",
+        "",
+        f"{len(results)} tasks, {wall / 60:.1f} min of task time. Every evaluation is an "
+        f"isolated trial of {params['evaluation_s']:g} s after a {params['settle_s']:g} s "
+        "settle (fresh plane world, body at the origin); fitness = straight-line speed. "
+        f"HyperNEAT: {params['hyperneat']['population_size']} CPPNs per robot, Table 10.2 "
+        "mutation settings.",
+        "",
+    ]
+    sections = (
+        ("learners", learners_section),
+        ("offspring", offspring_section),
+        ("evolution", evolution_section),
+    )
+    for part, section in sections:
+        if part in params["parts"]:
+            lines += section(params, results, out)
+    invalid = [
+        f"- {task}: {r.summary['invalid']} invalid evaluations"
+        for task, r in sorted(results.items())
+        if r.summary.get("invalid")
+    ]
+    if invalid:
+        lines += ["## Trials that failed (scored 0)", "", *invalid, ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path

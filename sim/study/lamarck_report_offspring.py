@@ -1,0 +1,217 @@
+"""The `lamarck` report, part `offspring`: Figures 8.3, 8.5, 8.6 and Table 8.2."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.study import lamarck_numbers as thesis
+from sim.study.lamarck_figures import CM, figure, linear_fit, p_cell, scatter_with_fit
+from sim.study.plotting import markdown_table, save
+from sim.study.stats import dunn_test, kruskal_wallis, spearman
+from sim.study.tasks import TaskResult
+
+BASELINE = "initial"
+
+
+def _learning(
+    params: dict[str, Any], results: dict[str, TaskResult]
+) -> tuple[list[dict[str, Any]], dict[tuple[str, str], np.ndarray], dict[str, np.ndarray]]:
+    """The family (offspring only), best-so-far curves (runs x evaluations) per (robot,
+    scheme) and the 5+5 retention curves per robot."""
+    op = params["offspring"]
+    first = results["offspring/run0"].summary["family"]
+    offspring = [m for m in first if m["generation"] > 1]
+    curves: dict[tuple[str, str], list[list[float]]] = {}
+    retention: dict[str, list[list[float]]] = {}
+    for run in range(op["runs"]):
+        for record in results[f"offspring/run{run}"].records:
+            if record["kind"] != "offspring":
+                continue
+            key = (record["robot"], record["scheme"])
+            curves.setdefault(key, []).append(record["best_m_s"])
+            if record["scheme"] == "5+5":
+                values = [1.0 if v is None else v for v in record["retention"]]
+                retention.setdefault(record["robot"], []).append(values)
+    return (
+        offspring,
+        {k: np.array(v, dtype=np.float64) for k, v in curves.items()},
+        {k: np.array(v, dtype=np.float64) for k, v in retention.items()},
+    )
+
+
+def offspring_section(
+    params: dict[str, Any], results: dict[str, TaskResult], out: Path
+) -> list[str]:
+    """The report lines of part `offspring` (figures written to `out`)."""
+    op = params["offspring"]
+    schemes = op["schemes"]
+    offspring, curves, retention = _learning(params, results)
+    evaluations = op["evaluations"]
+    early = max(1, evaluations // 4)
+    lines = [
+        "## Part offspring: learning with inherited CPPNs (§8.3.2-8.3.3)",
+        "",
+        f"Ancestors {', '.join(op['ancestors'])}; {op['generations']} generations of "
+        f"{op['per_generation']} offspring (random parents, no selection; Fig. 8.3); "
+        f"{op['runs']} runs x {evaluations} evaluations of {params['evaluation_s']:g} s per "
+        "offspring and scheme. Offspring pass on their 5+5 learners.",
+        "",
+        markdown_table(
+            ["offspring", "parents", "non-parent", "parts", "active hinges"],
+            [
+                [
+                    m["id"],
+                    " x ".join(m["parents"]),
+                    str(m["non_parent"]),
+                    str(m["parts"]),
+                    str(m["hinges"]),
+                ]
+                for m in offspring
+            ],
+        ),
+        "",
+    ]
+    # Normalise per offspring by its best final value over every scheme and run.
+    top = {
+        m["id"]: max(float(curves[(m["id"], s)][:, -1].max()) for s in schemes) for m in offspring
+    }
+
+    def normalised(robot: str, scheme: str, evaluation: int) -> list[float]:
+        values = curves[(robot, scheme)][:, evaluation - 1]
+        return list(100.0 * values / top[robot]) if top[robot] > 0 else [0.0] * len(values)
+
+    if len(schemes) > 1:
+        rows = []
+        for label, at in (("early", early), ("end", evaluations)):
+            groups = {
+                s: [v for m in offspring for v in normalised(m["id"], s, at)] for s in schemes
+            }
+            kw = kruskal_wallis(groups)
+            dunn = dunn_test(groups, params["correction"])
+            h, p_pub = thesis.KRUSKAL_8_2[label]
+            row = [f"{at} ({'thesis 250' if label == 'early' else 'thesis 1000'})"]
+            row.append(f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (H = {h}, p = {p_pub})")
+            for scheme in schemes:
+                if scheme == BASELINE:
+                    continue
+                pair = (BASELINE, scheme) if (BASELINE, scheme) in dunn else (scheme, BASELINE)
+                published = thesis.TABLE_8_2[label].get(scheme)
+                extra = f" ({published:.3f})" if published is not None else ""
+                row.append(p_cell(dunn[pair]) + extra if BASELINE in schemes else "-")
+            rows.append(row)
+        lines += [
+            "### Kruskal-Wallis and Dunn's test against the baseline (Table 8.2)",
+            "",
+            f"Normalised best-so-far (% of the offspring's best final value) of every offspring "
+            f"and run, after a quarter of the budget and at its end; Dunn's test "
+            f"{params['correction']}-corrected against `{BASELINE}` (thesis in brackets).",
+            "",
+            markdown_table(
+                ["evaluation", "Kruskal-Wallis"] + [s for s in schemes if s != BASELINE], rows
+            ),
+            "",
+        ]
+        means = [
+            [s]
+            + [
+                f"{np.mean([v for m in offspring for v in normalised(m['id'], s, at)]):.1f}"
+                for at in (1, early, evaluations)
+            ]
+            for s in schemes
+        ]
+        lines += [
+            markdown_table(
+                ["scheme", "normalised % after 1", f"after {early}", f"after {evaluations}"], means
+            ),
+            "",
+        ]
+    generations = sorted({m["generation"] for m in offspring})
+    columns = max(sum(1 for m in offspring if m["generation"] == g) for g in generations)
+    fig, axes = figure(len(generations), columns, 3.4 * columns, 2.8 * len(generations))
+    x = np.arange(1, evaluations + 1)
+    marks = np.unique(np.linspace(0, evaluations - 1, min(evaluations, 10)).astype(int))
+    for i, g in enumerate(generations):
+        members = [m for m in offspring if m["generation"] == g]
+        for j in range(columns):
+            ax = axes[i][j]
+            if j >= len(members):
+                ax.axis("off")
+                continue
+            robot = members[j]["id"]
+            for scheme in schemes:
+                c = CM * curves[(robot, scheme)]
+                line = ax.plot(x, c.mean(axis=0), label=scheme)
+                for row in c:
+                    ax.scatter(x[marks], row[marks], s=5, color=line[0].get_color(), alpha=0.5)
+            ax.set_title(robot, fontsize=9)
+            ax.grid(alpha=0.3)
+            if j == 0:
+                ax.set_ylabel("best speed (cm/s)")
+            if i == len(generations) - 1:
+                ax.set_xlabel("evaluation")
+    axes[0][0].legend(fontsize=7)
+    save(fig, out / "lamarck_fig8_6.png")
+    lines += [
+        "### Best speed of each offspring over evaluations (Figure 8.6)",
+        "",
+        "![Figure 8.6](lamarck_fig8_6.png)",
+        "",
+        "Thesis: the Lamarckian schemes are significantly better than the baseline at "
+        "evaluation 250 (p = 0.017, 0.013), not at 1000; inheriting from a non-parent gives "
+        "no gain.",
+        "",
+    ]
+    if "5+5" in schemes and BASELINE in schemes:
+        lines += _retention_lines(offspring, curves, retention, out)
+    return lines
+
+
+def _retention_lines(
+    offspring: list[dict[str, Any]],
+    curves: dict[tuple[str, str], np.ndarray],
+    retention: dict[str, np.ndarray],
+    out: Path,
+) -> list[str]:
+    kept, gain = [], []
+    fig, axes = figure(1, 2, 10.0, 3.4)
+    for m in offspring:
+        robot = m["id"]
+        r = 100.0 * retention[robot].mean(axis=0)
+        axes[0][0].plot(np.arange(1, r.size + 1), r, label=robot)
+        kept.append(float(r.mean()))
+        lam = CM * curves[(robot, "5+5")].mean(axis=0)
+        base = CM * curves[(robot, BASELINE)].mean(axis=0)
+        gain.append(float(np.mean(lam - base)))
+    axes[0][0].set_xlabel("evaluation")
+    axes[0][0].set_ylabel("parental material in the best CPPN (%)")
+    axes[0][0].legend(fontsize=6)
+    axes[0][0].grid(alpha=0.3)
+    scatter_with_fit(axes[0][1], kept, gain, "tab:purple")
+    axes[0][1].set_xlabel("mean retention over the learning (%)")
+    axes[0][1].set_ylabel("mean 5+5 - initial best speed (cm/s)")
+    save(fig, out / "lamarck_fig8_5.png")
+    fit = linear_fit(kept, gain)
+    rho = spearman(kept, gain) if len(kept) >= 3 else None
+    fit_text = (
+        f"linear fit R^2 = {fit['r2']:.3f}, p = {p_cell(fit['p'])}"
+        if fit
+        else "no fit (too few points)"
+    )
+    rho_text = f"; Spearman rho = {rho.statistic:.2f}, p = {p_cell(rho.p_value)}" if rho else ""
+    return [
+        "### Parental retention against improvement (Figure 8.5)",
+        "",
+        "Left: share of parental genes in the best 5+5 CPPN so far (mean over runs). Right: per "
+        "offspring, the area under that curve (as the mean over evaluations) against the area "
+        "between the 5+5 and the initial learning curves (mean difference of best speed).",
+        "",
+        f"Ours: {fit_text}{rho_text} over {len(kept)} offspring. Thesis: R^2 = "
+        f"{thesis.FIGURE_8_5_FIT['r2']}, p = {thesis.FIGURE_8_5_FIT['p']} over 9 offspring; "
+        "retention falls fast in the first 100-200 evaluations and settles near 50 %.",
+        "",
+        "![Figure 8.5](lamarck_fig8_5.png)",
+        "",
+    ]
