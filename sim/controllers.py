@@ -92,18 +92,19 @@ class FirmwareController:
 
     def tick(self, t: float) -> EvaluationRecord | None:
         """One firmware tick; the evaluation that finished at it, if one did."""
+        motion = self.robot.core_state()  # the physics has not moved since: one read
         tracked = self._ticks % TRACKING_EVERY_TICKS == 0
         if tracked:
-            self.trail.add(self.robot.fix(t))
+            self.trail.add(self.robot.fix(t, motion))
         self._ticks += 1
-        out = self.twin.tick()
+        out = self.twin.tick(motion)
         if out.window_started is not None:
             self.trail.start(t)
         end = out.window_end
         if end is None:
             return None
         if not tracked:
-            self.trail.add(self.robot.fix(t))
+            self.trail.add(self.robot.fix(t, motion))
         report = self.trail.report(t)
         measurement = WindowMeasurement(
             report.displacement, max(report.path, report.displacement), report.duration

@@ -12,12 +12,14 @@ through the core's lid, the level passes the thesis' fertility threshold (85 %) 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 Vec3 = tuple[float, float, float]
+Point = Sequence[float] | NDArray[np.float64]  # three coordinates
 
 
 @dataclass(frozen=True)
@@ -34,7 +36,7 @@ class LightModel:
         if not 0.0 <= self.ambient <= 1.0:
             raise ValueError("ambient must be in [0, 1]")
 
-    def level(self, point: NDArray[np.float64], facing: NDArray[np.float64]) -> float:
+    def level(self, point: Point, facing: Point) -> float:
         """The normalised light level (0..1) at a sensor at `point` looking along `facing`."""
         total = self.ambient
         px, py, pz = (float(v) for v in point)

@@ -21,9 +21,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
-from sim.light_model import LightModel, Vec3
+from sim.light_model import LightModel, Point, Vec3
 
 CDS_GAMMA = 0.7
 SENSOR_HEIGHT_M = 0.06  # a core lid's photocell above the floor
@@ -56,7 +55,7 @@ class PhotocellModel(LightModel):
         if not (self.half_irradiance > 0.0 and self.gamma > 0.0):
             raise ValueError("half_irradiance and gamma must be > 0")
 
-    def level(self, point: NDArray[np.float64], facing: NDArray[np.float64]) -> float:
+    def level(self, point: Point, facing: Point) -> float:
         """The normalised reading (0..1) of a photocell at `point` looking along `facing`."""
         p = (float(point[0]), float(point[1]), float(point[2]))
         f = (float(facing[0]), float(facing[1]), float(facing[2]))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import pybullet as pb
@@ -15,6 +16,16 @@ from sim.physics import PhysicsSettings
 from sim.stability import JOINT_CHECK_EVERY, SimulationError, core_problem, joint_problem
 
 FloatArray = NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+
+
+class CoreMotion(NamedTuple):
+    """The core's state in the world, as plain floats (read once per control tick)."""
+
+    centre: Vec3  # m
+    rotation: Sequence[float]  # the 3x3 rotation row by row (columns = core axes)
+    velocity: Vec3  # of the centre, m/s
+    angular: Vec3  # rad/s
 
 
 def rotation_of(quaternion: Sequence[float]) -> FloatArray:
@@ -44,10 +55,20 @@ class SimRobot:
         self._torque = [j.torque_nm for j in active]
         self._speed = [j.speed_rad_s for j in active]
         self._powered = [False] * len(active)
+        self._all_powered = False
+        self._position_gains = [settings.position_gain] * len(active)
+        self._velocity_gains = [settings.velocity_gain] * len(active)
         # Core link frame = inertial frame composed with the inverse of its local offset.
         self._inertial_inverse = pb.invertTransform(*built.base_inertial)
         self._centre_offset = -np.asarray(built.base_inertial[0])  # link origin - com, link frame
         self._ticks = 0
+        link, point, facing = built.layout.light_sensor or (0, np.zeros(3), np.array([0, 0, 1.0]))
+        offset = point - built.layout.links[link].origin  # link frame = world rest axes
+        self._light_sensor: tuple[int, Vec3, Vec3] = (
+            link,
+            (float(offset[0]), float(offset[1]), float(offset[2])),
+            (float(facing[0]), float(facing[1]), float(facing[2])),
+        )
 
     @property
     def hinge_count(self) -> int:
@@ -55,15 +76,36 @@ class SimRobot:
         return len(self.active_joints)
 
     def set_targets(self, targets: Sequence[float | None]) -> None:
-        """Servo targets (rad, rest pose = 0) in channel order; None leaves a servo limp."""
+        """Servo targets (rad, rest pose = 0) in channel order; None leaves a servo limp.
+
+        A servo that was powered already gets its new target in one batched
+        `setJointMotorControlArray` call; a servo that is switched on gets its whole
+        position-control command (with the speed limit, which the array call cannot carry
+        and PyBullet keeps across later commands) from `setJointMotorControl2`.
+        """
         if len(targets) != len(self.active_joints):
             raise ValueError(
                 f"robot {self.name}: {len(targets)} targets for {len(self.active_joints)} hinges"
             )
+        powered = self._powered
+        if self._all_powered and None not in targets:
+            pb.setJointMotorControlArray(
+                self.body_id,
+                self.active_joints,
+                pb.POSITION_CONTROL,
+                targetPositions=targets,
+                forces=self._torque,
+                positionGains=self._position_gains,
+                velocityGains=self._velocity_gains,
+                physicsClientId=self.client,
+            )
+            return
         s = self.settings
+        batch: list[int] = []
+        batch_targets: list[float] = []
         for i, (joint, target) in enumerate(zip(self.active_joints, targets, strict=True)):
             if target is None:
-                if self._powered[i]:
+                if powered[i]:
                     pb.setJointMotorControl2(
                         self.body_id,
                         joint,
@@ -72,20 +114,35 @@ class SimRobot:
                         force=s.limp_friction_nm,
                         physicsClientId=self.client,
                     )
-                    self._powered[i] = False
-                continue
-            pb.setJointMotorControl2(
+                    powered[i] = False
+            elif powered[i]:
+                batch.append(i)
+                batch_targets.append(float(target))
+            else:
+                pb.setJointMotorControl2(
+                    self.body_id,
+                    joint,
+                    pb.POSITION_CONTROL,
+                    targetPosition=float(target),
+                    force=self._torque[i],
+                    positionGain=s.position_gain,
+                    velocityGain=s.velocity_gain,
+                    maxVelocity=self._speed[i],
+                    physicsClientId=self.client,
+                )
+                powered[i] = True
+        if batch:
+            pb.setJointMotorControlArray(
                 self.body_id,
-                joint,
+                [self.active_joints[i] for i in batch],
                 pb.POSITION_CONTROL,
-                targetPosition=float(target),
-                force=self._torque[i],
-                positionGain=s.position_gain,
-                velocityGain=s.velocity_gain,
-                maxVelocity=self._speed[i],
+                targetPositions=batch_targets,
+                forces=[self._torque[i] for i in batch],
+                positionGains=self._position_gains[: len(batch)],
+                velocityGains=self._velocity_gains[: len(batch)],
                 physicsClientId=self.client,
             )
-            self._powered[i] = True
+        self._all_powered = all(powered)
 
     def core_frame(self) -> tuple[FloatArray, FloatArray]:
         """The core's centre (m) and rotation (columns = core axes) in the world."""
@@ -95,12 +152,13 @@ class SimRobot:
         frame_pos, frame_orn = pb.multiplyTransforms(position, orientation, *self._inertial_inverse)
         return np.array(frame_pos), rotation_of(frame_orn)
 
-    def core_motion(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    def core_state(self) -> CoreMotion:
         """Core centre, rotation, linear velocity of the centre and angular velocity (world)."""
+        client = self.client
         position, orientation = pb.getBasePositionAndOrientation(
-            self.body_id, physicsClientId=self.client
+            self.body_id, physicsClientId=client
         )
-        linear, angular = pb.getBaseVelocity(self.body_id, physicsClientId=self.client)
+        linear, angular = pb.getBaseVelocity(self.body_id, physicsClientId=client)
         frame_pos, frame_orn = pb.multiplyTransforms(position, orientation, *self._inertial_inverse)
         wx, wy, wz = angular
         rx, ry, rz = (
@@ -108,20 +166,34 @@ class SimRobot:
             frame_pos[1] - position[1],
             frame_pos[2] - position[2],
         )
-        velocity = np.array(
-            (
-                linear[0] + wy * rz - wz * ry,
-                linear[1] + wz * rx - wx * rz,
-                linear[2] + wx * ry - wy * rx,
-            )
+        velocity = (
+            linear[0] + wy * rz - wz * ry,
+            linear[1] + wz * rx - wx * rz,
+            linear[2] + wx * ry - wy * rx,
         )
-        return np.array(frame_pos), rotation_of(frame_orn), velocity, np.array(angular)
+        return CoreMotion(frame_pos, pb.getMatrixFromQuaternion(frame_orn), velocity, (wx, wy, wz))
 
-    def fix(self, t: float) -> Fix:
-        """Ground truth for the tracker: the core's floor position and heading (core +x)."""
-        centre, rotation = self.core_frame()
-        heading = math.atan2(rotation[1, 0], rotation[0, 0])
-        return Fix(self.marker, float(centre[0]), float(centre[1]), heading, t)
+    def core_motion(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """`core_state` as arrays: centre, 3x3 rotation, velocity, angular velocity."""
+        motion = self.core_state()
+        return (
+            np.array(motion.centre),
+            np.array(motion.rotation).reshape(3, 3),
+            np.array(motion.velocity),
+            np.array(motion.angular),
+        )
+
+    def fix(self, t: float, motion: CoreMotion | None = None) -> Fix:
+        """Ground truth for the tracker: the core's floor position and heading (core +x).
+
+        Pass this tick's `core_state()` if it was read already.
+        """
+        if motion is None:
+            centre, rotation = self.core_frame()
+            heading = math.atan2(rotation[1, 0], rotation[0, 0])
+            return Fix(self.marker, float(centre[0]), float(centre[1]), heading, t)
+        m = motion.rotation
+        return Fix(self.marker, motion.centre[0], motion.centre[1], math.atan2(m[3], m[0]), t)
 
     def joint_angles(self) -> FloatArray:
         """Every hinge's angle (rad), active and passive, in link order."""
@@ -133,18 +205,30 @@ class SimRobot:
         states = pb.getJointStates(self.body_id, self.active_joints, physicsClientId=self.client)
         return np.array([s[0] for s in states])
 
-    def light_sensor(
-        self, core: tuple[FloatArray, FloatArray] | None = None
-    ) -> tuple[FloatArray, FloatArray]:
-        """The light sensor's world position and facing (pass the core frame if known)."""
-        link, point, facing = self.layout.light_sensor or (0, np.zeros(3), np.array([0, 0, 1.0]))
-        origin = self.layout.links[link].origin
+    def light_sensor(self, motion: CoreMotion | None = None) -> tuple[Vec3, Vec3]:
+        """The light sensor's world position and facing (pass this tick's core state if known)."""
+        link, offset, facing = self._light_sensor
         if link == 0:
-            centre, rotation = core if core is not None else self.core_frame()
+            if motion is None:
+                motion = self.core_state()
+            (cx, cy, cz), m = motion.centre, motion.rotation
         else:
             state = pb.getLinkState(self.body_id, link - 1, physicsClientId=self.client)
-            centre, rotation = np.array(state[4]), rotation_of(state[5])
-        return centre + rotation @ (point - origin), rotation @ facing
+            (cx, cy, cz), m = state[4], pb.getMatrixFromQuaternion(state[5])
+        ox, oy, oz = offset
+        fx, fy, fz = facing
+        return (
+            (
+                cx + (m[0] * ox + m[1] * oy + m[2] * oz),
+                cy + (m[3] * ox + m[4] * oy + m[5] * oz),
+                cz + (m[6] * ox + m[7] * oy + m[8] * oz),
+            ),
+            (
+                m[0] * fx + m[1] * fy + m[2] * fz,
+                m[3] * fx + m[4] * fy + m[5] * fz,
+                m[6] * fx + m[7] * fy + m[8] * fz,
+            ),
+        )
 
     def place(self, x: float, y: float, heading: float) -> None:
         """Teleport the robot (at rest, joints kept) so its core centre is over (x, y)."""

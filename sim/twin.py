@@ -22,7 +22,7 @@ from firmware.runtime.hardware import RobotHardware, build_hardware
 from firmware.tracking import WindowMeasurement
 from sim.light_model import LightModel
 from sim.physics import PhysicsSettings
-from sim.robot import SimRobot
+from sim.robot import CoreMotion, SimRobot
 from sim.twin_buses import TwinChips, TwinPi, TwinSMBus
 
 
@@ -77,15 +77,19 @@ class FirmwareTwin:
         self._clock = clock
         self.last_light: float | None = None
 
-    def tick(self) -> TickOutput:
-        """One firmware tick at the current simulation time; joint targets are set."""
+    def tick(self, motion: CoreMotion | None = None) -> TickOutput:
+        """One firmware tick at the current simulation time; joint targets are set.
+
+        `motion` is this tick's `robot.core_state()` if the caller read it already.
+        """
         robot = self.robot
-        centre, rotation, velocity, angular = robot.core_motion()
+        if motion is None:
+            motion = robot.core_state()
         level = None
         if self.chips.wants_light:
-            point, facing = robot.light_sensor((centre, rotation))
+            point, facing = robot.light_sensor(motion)
             level = self.light.level(point, facing)
-        self.chips.sense(rotation, velocity, angular, level)
+        self.chips.sense(motion.rotation, motion.velocity, motion.angular, level)
         sensors = self.hardware.read_sensors()
         self.last_light = sensors.light
         out = self.core.tick(self._clock(), sensors)

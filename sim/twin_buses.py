@@ -15,7 +15,9 @@ frame = the core's frame; the chip scales them by its range registers (encode_sa
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import math
+import struct
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +34,8 @@ from firmware.hal.pins import PCA9685_ADDRESS, RgbPins
 from firmware.hal.status_led import COLOURS
 
 FloatArray = NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+_SAMPLE_WORDS = struct.Struct(">7h")  # the MPU-6050's seven signed big-endian words
 PULSE_RANGE_US = (500, 2500)
 PCF8591_REFERENCE_V = 3.3
 
@@ -91,26 +95,49 @@ class TwinPi:
 
 
 class TwinMPU6050(MockMPU6050):
-    """The firmware's MPU-6050 emulation, encoding a sample only when motion or ranges change."""
+    """The firmware's MPU-6050 emulation, encoding a sample only when motion or ranges change.
 
-    _key: tuple[object, ...] = ()
+    The bytes are `mpu6050.encode_sample`'s (same arithmetic), with the range factors and the
+    temperature word worked out once per range setting instead of once per sample.
+    """
+
+    _scale_key: tuple[int, int, float] | None = None
+    _factors: tuple[float, float, int] = (0.0, 0.0, 0)
+    _motion: tuple[Vec3, Vec3] | None = None
 
     def _latch(self) -> None:
         if self.asleep:
             return
-        accel_config = self.registers[mpu.ACCEL_CONFIG]
-        gyro_config = self.registers[mpu.GYRO_CONFIG]
-        key = (accel_config, gyro_config, self.acceleration, self.rotation_rate)
-        if key == self._key:
+        registers = self.registers
+        scale_key = (registers[mpu.ACCEL_CONFIG], registers[mpu.GYRO_CONFIG], self.temperature_c)
+        motion = (self.acceleration, self.rotation_rate)
+        if scale_key != self._scale_key:
+            accel = mpu.AccelRange((scale_key[0] >> mpu.FS_SEL_SHIFT) & 3)
+            gyro = mpu.GyroRange((scale_key[1] >> mpu.FS_SEL_SHIFT) & 3)
+            temp = (self.temperature_c - self.chip.temp_offset_c) * self.chip.temp_lsb_per_c
+            self._factors = (
+                accel.lsb_per_g / mpu.STANDARD_GRAVITY,
+                gyro.lsb_per_dps / math.radians(1.0),
+                min(max(round(temp), -0x8000), 0x7FFF),
+            )
+            self._scale_key = scale_key
+        elif motion == self._motion:
             return
-        self._key = key
-        sample = mpu.ImuSample(self.acceleration, self.rotation_rate, self.temperature_c)
-        self._latched = mpu.encode_sample(
-            sample,
-            mpu.AccelRange((accel_config >> mpu.FS_SEL_SHIFT) & 3),
-            mpu.GyroRange((gyro_config >> mpu.FS_SEL_SHIFT) & 3),
-            self.chip,
+        self._motion = motion
+        per_ms2, per_rad_s, temp_word = self._factors
+        (ax, ay, az), (wx, wy, wz) = motion
+        raw = (
+            round(ax * per_ms2),
+            round(ay * per_ms2),
+            round(az * per_ms2),
+            temp_word,
+            round(wx * per_rad_s),
+            round(wy * per_rad_s),
+            round(wz * per_rad_s),
         )
+        # Saturate like the chip (min(max(word, -0x8000), 0x7FFF) without the builtin calls).
+        words = [(0x7FFF if w > 0x7FFF else w) if w >= -0x8000 else -0x8000 for w in raw]
+        self._latched = list(_SAMPLE_WORDS.pack(*words))
 
     def i2c_read(self, length: int, now: float) -> list[int]:
         """The driver's 14-byte burst from ACCEL_XOUT_H straight from the latch."""
@@ -119,6 +146,11 @@ class TwinMPU6050(MockMPU6050):
             self._pointer = (self._pointer + length) & 0xFF
             return list(self._latched)
         return super().i2c_read(length, now)
+
+    def read_block(self, register: int, length: int, now: float) -> list[int]:
+        """A register write then a read in one call (what `read_i2c_block_data` does)."""
+        self._pointer = register
+        return self.i2c_read(length, now)
 
 
 class TwinPCF8591(MockPCF8591):
@@ -154,6 +186,18 @@ class TwinPCA9685(MockPCA9685):
             self.changed = None
         elif self.changed is not None:
             self.changed.update(span)
+
+    def write_block(self, register: int, data: Sequence[int], now: float) -> None:
+        """A register byte and data (`write_i2c_block_data`): LEDn runs go in one slice."""
+        offset = register - pca.LED0_ON_L
+        end = offset + len(data)
+        if offset < 0 or end > 4 * pca.CHANNELS or not self.registers[pca.MODE1] & pca.MODE1_AI:
+            self.i2c_write([register, *data], now)
+            return
+        self.registers[register : register + len(data)] = data
+        self._pointer = (register + len(data)) & 0xFF
+        if self.changed is not None:
+            self.changed.update(range(offset // 4, (end + 3) // 4))
 
 
 class TwinSMBus:
@@ -192,12 +236,18 @@ class TwinSMBus:
         """Register byte out, `length` bytes in."""
         chip = self._chip(i2c_addr)
         now = self._clock()
+        if isinstance(chip, TwinMPU6050):
+            return chip.read_block(register, length, now)
         chip.i2c_write([register], now)
         return chip.i2c_read(length, now)
 
     def write_i2c_block_data(self, i2c_addr: int, register: int, data: Sequence[int]) -> None:
         """Register byte and data out."""
-        self._chip(i2c_addr).i2c_write([register, *data], self._clock())
+        chip = self._chip(i2c_addr)
+        if isinstance(chip, TwinPCA9685):
+            chip.write_block(register, data, self._clock())
+        else:
+            chip.i2c_write([register, *data], self._clock())
 
     def close(self) -> None:
         """Nothing to release."""
@@ -217,7 +267,7 @@ class TwinChips:
         hw = config.hardware
         self.config = config
         self.period = control_period_s
-        self.gravity = np.array([0.0, 0.0, gravity_m_s2])
+        self.gravity = (0.0, 0.0, gravity_m_s2)
         self.pca: TwinPCA9685 | None = None
         self.imu: TwinMPU6050 | None = None
         self.bh1750: MockBH1750 | None = None
@@ -237,32 +287,45 @@ class TwinChips:
             chips.append(self.pcf8591)
         self.chip_list = chips
         self._channels = [s.calibration.channel for s in hw.servos]
+        self._servos_on: dict[int, list[int]] = {}  # channel -> the servos it drives
+        for i, channel in enumerate(self._channels):
+            self._servos_on.setdefault(channel, []).append(i)
         self._calibrations = hw.calibrations
         # Per servo: its channel's four LEDn register bytes -> the angle they command.
         self._decoded: list[dict[tuple[int, ...], float | None]] = [{} for _ in self._channels]
-        self._previous_velocity: FloatArray | None = None
+        self._previous_velocity: tuple[float, float, float] | None = None
         self._rng = rng
         self._noise = imu_noise
         self._targets: list[float | None] = [None] * len(self._channels)
 
     def sense(
         self,
-        rotation: FloatArray,
-        velocity: FloatArray,
-        angular: FloatArray,
+        rotation: Sequence[float] | FloatArray,
+        velocity: Sequence[float] | FloatArray,
+        angular: Sequence[float] | FloatArray,
         light_level: float | None,
     ) -> None:
-        """Load this tick's physics into the chips (core rotation, centre velocity, light)."""
+        """Load this tick's physics into the chips (core rotation, centre velocity, light).
+
+        `rotation` is the core's 3x3 rotation (columns = core axes), as an array or its nine
+        entries row by row; the vectors are in the world frame.
+        """
         if self.imu is not None:
-            previous = self._previous_velocity if self._previous_velocity is not None else velocity
-            accel = (velocity - previous) / self.period + self.gravity
-            self._previous_velocity = velocity
-            a = rotation.T @ accel
-            w = rotation.T @ angular
-            if self._noise[0] > 0.0:
-                a = a + self._rng.normal(0.0, self._noise[0], 3)
-            if self._noise[1] > 0.0:
-                w = w + self._rng.normal(0.0, self._noise[1], 3)
+            m = rotation.ravel().tolist() if isinstance(rotation, np.ndarray) else rotation
+            vx, vy, vz = (float(v) for v in velocity)
+            px, py, pz = self._previous_velocity or (vx, vy, vz)
+            self._previous_velocity = (vx, vy, vz)
+            period, (gx, gy, gz) = self.period, self.gravity
+            ax, ay, az = (vx - px) / period + gx, (vy - py) / period + gy, (vz - pz) / period + gz
+            wx, wy, wz = (float(w) for w in angular)
+            # Into the core's frame: the transpose of the rotation.
+            a = [m[j] * ax + m[3 + j] * ay + m[6 + j] * az for j in range(3)]
+            w = [m[j] * wx + m[3 + j] * wy + m[6 + j] * wz for j in range(3)]
+            accel_std, gyro_std = self._noise
+            if accel_std > 0.0:
+                a = [v + n for v, n in zip(a, self._rng.normal(0.0, accel_std, 3), strict=True)]
+            if gyro_std > 0.0:
+                w = [v + n for v, n in zip(w, self._rng.normal(0.0, gyro_std, 3), strict=True)]
             self.imu.acceleration = (float(a[0]), float(a[1]), float(a[2]))
             self.imu.rotation_rate = (float(w[0]), float(w[1]), float(w[2]))
         if light_level is not None:
@@ -289,20 +352,23 @@ class TwinChips:
                 self._targets[i] = calibration.angle_rad(float(width)) if width else None
             return list(self._targets)
         changed = chip.changed
+        servos: Iterable[int]
         if changed is None:
             # A write outside the LEDn registers (MODE1, PRE_SCALE...) may change every
             # channel's decoding: forget the remembered angles.
             self._decoded = [{} for _ in self._channels]
-        if changed is None or not changed.isdisjoint(self._channels):
-            registers = chip.registers
-            for i, (channel, calibration, decoded) in enumerate(
-                zip(self._channels, self._calibrations, self._decoded, strict=True)
-            ):
-                base = pca.LED0_ON_L + 4 * channel
-                key = tuple(registers[base : base + 4])
-                if key not in decoded:
-                    pulse = chip.pulse_us(channel)
-                    decoded[key] = None if pulse is None else calibration.angle_rad(pulse)
-                self._targets[i] = decoded[key]
-        chip.changed = set()
-        return list(self._targets)
+            servos = range(len(self._channels))
+            chip.changed = set()
+        else:
+            servos = [i for channel in changed for i in self._servos_on.get(channel, ())]
+            changed.clear()
+        registers, targets = chip.registers, self._targets
+        for i in servos:
+            base = pca.LED0_ON_L + 4 * self._channels[i]
+            key = tuple(registers[base : base + 4])
+            decoded = self._decoded[i]
+            if key not in decoded:
+                pulse = chip.pulse_us(self._channels[i])
+                decoded[key] = None if pulse is None else self._calibrations[i].angle_rad(pulse)
+            targets[i] = decoded[key]
+        return list(targets)
