@@ -39,8 +39,8 @@ class LightModel:
     def level(self, point: Point, facing: Point) -> float:
         """The normalised light level (0..1) at a sensor at `point` looking along `facing`."""
         total = self.ambient
-        px, py, pz = (float(v) for v in point)
-        fx, fy, fz = (float(v) for v in facing)
+        px, py, pz = point
+        fx, fy, fz = facing
         norm = max(math.sqrt(fx * fx + fy * fy + fz * fz), 1e-12)
         for lx, ly, lz in self.leds:
             dx, dy, dz = lx - px, ly - py, lz - pz
@@ -48,7 +48,7 @@ class LightModel:
             cosine = (fx * dx + fy * dy + fz * dz) / (norm * distance)
             if cosine > 0.0:
                 total += cosine * (self.saturation_distance_m / distance) ** 2
-        return min(max(total, 0.0), 1.0)
+        return float(min(max(total, 0.0), 1.0))
 
 
 NO_LIGHTS = LightModel(())

@@ -154,16 +154,25 @@ class TwinMPU6050(MockMPU6050):
 
 
 class TwinPCF8591(MockPCF8591):
-    """The firmware's PCF8591 emulation without noise draws (the twin's light is exact)."""
+    """The firmware's PCF8591 emulation without noise draws (the twin's light is exact).
+
+    The code of the selected input's voltage is converted once per voltage, not per byte.
+    """
+
+    _converted: tuple[float, int] | None = None  # (volts, code) of the last conversion
 
     def i2c_read(self, length: int, now: float) -> list[int]:
         """Each byte sent is the previous conversion; a new one is made as it goes out."""
         if self.voltage_noise_std > 0.0 or self.control & PCF8591_AUTO_INCREMENT:
             return super().i2c_read(length, now)
-        out = []
-        for _ in range(length):
-            out.append(self._previous)
-            self._previous = self.code_of(self.voltages[self.control & PCF8591_CHANNEL_MASK])
+        if length <= 0:
+            return []
+        volts = self.voltages[self.control & PCF8591_CHANNEL_MASK]
+        converted = self._converted
+        if converted is None or converted[0] != volts:
+            converted = self._converted = (volts, self.code_of(volts))
+        out = [self._previous] + [converted[1]] * (length - 1)
+        self._previous = converted[1]
         return out
 
 
@@ -312,12 +321,12 @@ class TwinChips:
         """
         if self.imu is not None:
             m = rotation.ravel().tolist() if isinstance(rotation, np.ndarray) else rotation
-            vx, vy, vz = (float(v) for v in velocity)
+            vx, vy, vz = velocity
             px, py, pz = self._previous_velocity or (vx, vy, vz)
-            self._previous_velocity = (vx, vy, vz)
+            self._previous_velocity = (float(vx), float(vy), float(vz))
             period, (gx, gy, gz) = self.period, self.gravity
             ax, ay, az = (vx - px) / period + gx, (vy - py) / period + gy, (vz - pz) / period + gz
-            wx, wy, wz = (float(w) for w in angular)
+            wx, wy, wz = angular
             # Into the core's frame: the transpose of the rotation.
             a = [m[j] * ax + m[3 + j] * ay + m[6 + j] * az for j in range(3)]
             w = [m[j] * wx + m[3 + j] * wy + m[6 + j] * wz for j in range(3)]

@@ -10,12 +10,12 @@ import pytest
 
 from firmware.hal import mpu6050 as mpu
 from firmware.hal import pca9685 as pca
-from firmware.hal.mock_chips import MockPCA9685
+from firmware.hal.mock_chips import MockPCA9685, MockPCF8591
 from firmware.hal.mock_smbus import MockSMBus
 from firmware.hal.pins import PCA9685_ADDRESS
 from genome import zoo
 from sim.robot import SimRobot
-from sim.twin_buses import TwinMPU6050, TwinPCA9685, TwinSMBus
+from sim.twin_buses import TwinMPU6050, TwinPCA9685, TwinPCF8591, TwinSMBus
 from sim.world import World
 
 
@@ -53,6 +53,22 @@ def test_twin_pca9685_block_writes_land_like_the_mock_chip_s() -> None:
         # A plain read answers from the register pointer: both chips' pointers agree.
         address = PCA9685_ADDRESS
         assert twin_bus.read_byte(address) == mock_bus.read_byte(address)
+
+
+def test_the_twin_pcf8591_converts_like_the_noise_free_mock_chip() -> None:
+    rng = np.random.default_rng(8)
+    twin, mock = TwinPCF8591(reference_v=3.3), MockPCF8591(reference_v=3.3)
+    for _ in range(300):
+        if rng.random() < 0.3:
+            channel, volts = int(rng.integers(4)), float(rng.uniform(-0.5, 4.0))
+            twin.set_voltage(channel, volts)
+            mock.set_voltage(channel, volts)
+        if rng.random() < 0.3:
+            control = int(rng.integers(4)) | int(rng.choice([0, 0x04]))  # 0x04: auto-increment
+            twin.i2c_write([control], 0.0)
+            mock.i2c_write([control], 0.0)
+        length = int(rng.integers(0, 4))
+        assert twin.i2c_read(length, 0.0) == mock.i2c_read(length, 0.0)
 
 
 def _reference_targets(robot: SimRobot, targets: list[float | None], powered: list[bool]) -> None:
