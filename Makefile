@@ -67,6 +67,7 @@ studies-ci: $(STAMP)
 	$(PY) -m sim study online-offline --scale ci --out study-ci/online-offline
 	$(PY) -m sim study directed --scale ci --out study-ci/directed
 	$(PY) -m sim study swap --scale ci --out study-ci/swap
+	$(PY) -m sim study lamarck --scale ci --out study-ci/lamarck
 
 genome-demo: $(STAMP)
 	$(PY) -m genome.demo --out genome-demo-out
