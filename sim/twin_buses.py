@@ -296,6 +296,7 @@ class TwinChips:
             chips.append(self.pcf8591)
         self.chip_list = chips
         self._channels = [s.calibration.channel for s in hw.servos]
+        self._bases = [pca.LED0_ON_L + 4 * channel for channel in self._channels]
         self._servos_on: dict[int, list[int]] = {}  # channel -> the servos it drives
         for i, channel in enumerate(self._channels):
             self._servos_on.setdefault(channel, []).append(i)
@@ -328,8 +329,16 @@ class TwinChips:
             ax, ay, az = (vx - px) / period + gx, (vy - py) / period + gy, (vz - pz) / period + gz
             wx, wy, wz = angular
             # Into the core's frame: the transpose of the rotation.
-            a = [m[j] * ax + m[3 + j] * ay + m[6 + j] * az for j in range(3)]
-            w = [m[j] * wx + m[3 + j] * wy + m[6 + j] * wz for j in range(3)]
+            a = [
+                m[0] * ax + m[3] * ay + m[6] * az,
+                m[1] * ax + m[4] * ay + m[7] * az,
+                m[2] * ax + m[5] * ay + m[8] * az,
+            ]
+            w = [
+                m[0] * wx + m[3] * wy + m[6] * wz,
+                m[1] * wx + m[4] * wy + m[7] * wz,
+                m[2] * wx + m[5] * wy + m[8] * wz,
+            ]
             accel_std, gyro_std = self._noise
             if accel_std > 0.0:
                 a = [v + n for v, n in zip(a, self._rng.normal(0.0, accel_std, 3), strict=True)]
@@ -371,13 +380,14 @@ class TwinChips:
         else:
             servos = [i for channel in changed for i in self._servos_on.get(channel, ())]
             changed.clear()
-        registers, targets = chip.registers, self._targets
+        registers, targets, bases = chip.registers, self._targets, self._bases
         for i in servos:
-            base = pca.LED0_ON_L + 4 * self._channels[i]
+            base = bases[i]
             key = tuple(registers[base : base + 4])
-            decoded = self._decoded[i]
-            if key not in decoded:
+            try:
+                targets[i] = self._decoded[i][key]
+            except KeyError:
                 pulse = chip.pulse_us(self._channels[i])
-                decoded[key] = None if pulse is None else self._calibrations[i].angle_rad(pulse)
-            targets[i] = decoded[key]
+                angle = None if pulse is None else self._calibrations[i].angle_rad(pulse)
+                self._decoded[i][key] = targets[i] = angle
         return list(targets)

@@ -33,6 +33,7 @@ from firmware.hal.servo_calibration import (
 from genome.parts import MG90S
 
 DEFAULT_RAMP_TIME_S = 2.0
+_FLOAT64 = np.dtype(np.float64)  # the dtype object of native float64 arrays
 DEFAULT_ENABLE_INTERVAL_S = 0.1
 
 
@@ -323,7 +324,7 @@ class ServoBank:
         """`_checked` as a list of floats (a float array of the right shape goes straight)."""
         if not (
             isinstance(values, np.ndarray)
-            and values.dtype == np.float64
+            and values.dtype is _FLOAT64
             and values.shape == (self.servo_count,)
         ):
             values = self._checked(values, name)
