@@ -96,6 +96,7 @@ def _improvement_figure(params: dict[str, Any], runs: Runs, path: Path) -> dict[
         differences[budget] = diff
         ax.plot(generations, diff, marker="o", label=f"{budget} evaluations")
     ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.set_xticks(generations)
     ax.set_xlabel("generation")
     ax.set_ylabel("Lamarckian - Darwinian mean fitness (cm/s)")
     ax.legend(fontsize=8)
@@ -410,6 +411,7 @@ def _descriptor_figures(params: dict[str, Any], runs: Runs, budget: int, out: Pa
             )
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("generation")
+        ax.set_xticks(generations)
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
     save(fig, out / "lamarck_fig9_5.png")
@@ -501,6 +503,7 @@ def _retention_section(params: dict[str, Any], runs: Runs, budget: int, out: Pat
     axes[1][0].set_ylabel("parental material in the best CPPN (%)")
     axes[1][0].set_xlabel("generation")
     for ax in (axes[0][0], axes[1][0]):
+        ax.set_xticks(generations)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     save(fig, out / "lamarck_fig10_14.png")
