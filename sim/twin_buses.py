@@ -147,10 +147,10 @@ class TwinMPU6050(MockMPU6050):
             return list(self._latched)
         return super().i2c_read(length, now)
 
-    def read_block(self, register: int, length: int, now: float) -> list[int]:
+    def read_block(self, register: int, length: int) -> list[int]:
         """A register write then a read in one call (what `read_i2c_block_data` does)."""
         self._pointer = register
-        return self.i2c_read(length, now)
+        return self.i2c_read(length, 0.0)  # the chip keeps no time
 
 
 class TwinPCF8591(MockPCF8591):
@@ -196,12 +196,15 @@ class TwinPCA9685(MockPCA9685):
         elif self.changed is not None:
             self.changed.update(span)
 
-    def write_block(self, register: int, data: Sequence[int], now: float) -> None:
-        """A register byte and data (`write_i2c_block_data`): LEDn runs go in one slice."""
+    def write_block(self, register: int, data: Sequence[int], clock: Callable[[], float]) -> None:
+        """A register byte and data (`write_i2c_block_data`): LEDn runs go in one slice.
+
+        Those do not depend on the time; other writes (MODE1...) are made at `clock()`.
+        """
         offset = register - pca.LED0_ON_L
         end = offset + len(data)
         if offset < 0 or end > 4 * pca.CHANNELS or not self.registers[pca.MODE1] & pca.MODE1_AI:
-            self.i2c_write([register, *data], now)
+            self.i2c_write([register, *data], clock())
             return
         self.registers[register : register + len(data)] = data
         self._pointer = (register + len(data)) & 0xFF
@@ -210,10 +213,19 @@ class TwinPCA9685(MockPCA9685):
 
 
 class TwinSMBus:
-    """An `smbus2.SMBus` stand-in over emulated chips; absent addresses NACK (errno 121)."""
+    """An `smbus2.SMBus` stand-in over emulated chips; absent addresses NACK (errno 121).
+
+    Chips whose emulation never looks at the time (the twin's MPU-6050 and PCF8591) are not
+    given it, and the PCA9685's LEDn block writes read it only if they fall back to the
+    register-by-register path: the clock is called only where the time matters.
+    """
 
     def __init__(self, chips: Sequence[EmulatedChip], clock: Callable[[], float]) -> None:
         self.chips = {chip.address: chip for chip in chips}
+        self._timed = {
+            address: not isinstance(chip, TwinMPU6050 | TwinPCF8591)
+            for address, chip in self.chips.items()
+        }
         self._clock = clock
 
     def _chip(self, address: int) -> EmulatedChip:
@@ -222,31 +234,34 @@ class TwinSMBus:
             raise OSError(EREMOTEIO, "Remote I/O error")
         return chip
 
+    def _now(self, address: int) -> float:
+        return self._clock() if self._timed[address] else 0.0
+
     def read_byte(self, i2c_addr: int) -> int:
         """A plain one-byte read."""
-        return self._chip(i2c_addr).i2c_read(1, self._clock())[0]
+        return self._chip(i2c_addr).i2c_read(1, self._now(i2c_addr))[0]
 
     def write_byte(self, i2c_addr: int, value: int) -> None:
         """A plain one-byte write."""
-        self._chip(i2c_addr).i2c_write([value], self._clock())
+        self._chip(i2c_addr).i2c_write([value], self._now(i2c_addr))
 
     def read_byte_data(self, i2c_addr: int, register: int) -> int:
         """Register byte out, one byte in."""
         chip = self._chip(i2c_addr)
-        now = self._clock()
+        now = self._now(i2c_addr)
         chip.i2c_write([register], now)
         return chip.i2c_read(1, now)[0]
 
     def write_byte_data(self, i2c_addr: int, register: int, value: int) -> None:
         """Register byte and one value byte out."""
-        self._chip(i2c_addr).i2c_write([register, value], self._clock())
+        self._chip(i2c_addr).i2c_write([register, value], self._now(i2c_addr))
 
     def read_i2c_block_data(self, i2c_addr: int, register: int, length: int) -> list[int]:
         """Register byte out, `length` bytes in."""
         chip = self._chip(i2c_addr)
-        now = self._clock()
         if isinstance(chip, TwinMPU6050):
-            return chip.read_block(register, length, now)
+            return chip.read_block(register, length)
+        now = self._now(i2c_addr)
         chip.i2c_write([register], now)
         return chip.i2c_read(length, now)
 
@@ -254,9 +269,9 @@ class TwinSMBus:
         """Register byte and data out."""
         chip = self._chip(i2c_addr)
         if isinstance(chip, TwinPCA9685):
-            chip.write_block(register, data, self._clock())
+            chip.write_block(register, data, self._clock)
         else:
-            chip.i2c_write([register, *data], self._clock())
+            chip.i2c_write([register, *data], self._now(i2c_addr))
 
     def close(self) -> None:
         """Nothing to release."""

@@ -138,9 +138,10 @@ class PCA9685Servos:
             raise ValueError(f"PCA9685 channels {list(channels)} are not all within 0..15")
         sent = self._sent
         counts = self.pca.pulse_counts_of(pulses_us)
-        changed = sorted((ch, c) for ch, c in zip(channels, counts, strict=True) if sent[ch] != c)
+        changed = [(ch, c) for ch, c in zip(channels, counts, strict=True) if sent[ch] != c]
         if not changed:
             return
+        changed.sort()
         first, run = changed[0][0], [changed[0][1]]
         for channel, count in changed[1:]:
             if channel == first + len(run) and len(run) < BLOCK_MAX_CHANNELS:

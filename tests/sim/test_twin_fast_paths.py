@@ -34,8 +34,8 @@ def test_the_twin_mpu6050_latches_the_bytes_encode_sample_gives() -> None:
         chip.acceleration, chip.rotation_rate = (a[0], a[1], a[2]), (w[0], w[1], w[2])
         sample = mpu.ImuSample(chip.acceleration, chip.rotation_rate, chip.temperature_c)
         expected = mpu.encode_sample(sample, accel, gyro, chip.chip)
-        assert chip.read_block(mpu.ACCEL_XOUT_H, mpu.SAMPLE_BYTES, 0.0) == expected
-        assert chip.read_block(mpu.ACCEL_XOUT_H, mpu.SAMPLE_BYTES, 0.0) == expected  # held
+        assert chip.read_block(mpu.ACCEL_XOUT_H, mpu.SAMPLE_BYTES) == expected
+        assert chip.read_block(mpu.ACCEL_XOUT_H, mpu.SAMPLE_BYTES) == expected  # held
 
 
 def test_twin_pca9685_block_writes_land_like_the_mock_chip_s() -> None:
