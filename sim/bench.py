@@ -1,7 +1,9 @@
 """Real-time factors of the twin: firmware in the loop, brain direct, 30 robots in one world.
 
 Each figure is simulated seconds per wall-clock second on this process's one core; the
-robots learn (RL PoWER D, 10 s windows) so the learner's updates are in the loop too.
+robots learn (RL PoWER D, 10 s windows) so the learner's updates are in the loop too. The
+`_cpu` figures divide by the thread's CPU time instead: on a machine shared with other
+work the wall clock also counts the time the process waited for a core, the CPU time not.
 Memory per robot is the growth of this process's resident set while the 30-robot world was
 built and run, divided by 30.
 """
@@ -37,6 +39,9 @@ class BenchResult:
     firmware_cost_ratio: float  # rtf_firmware / rtf_direct
     rtf_30_robots: float
     memory_per_robot_mb: float
+    rtf_firmware_cpu: float
+    rtf_direct_cpu: float
+    cost_ratio_cpu: float  # rtf_firmware_cpu / rtf_direct_cpu
 
     def to_json(self) -> dict[str, object]:
         """The result as a JSON object."""
@@ -53,14 +58,15 @@ def _rss_mb() -> float:
 
 def single_rtf(
     genome: Genome, firmware: bool, seconds: float, settings: PhysicsSettings = DEFAULT_PHYSICS
-) -> float:
-    """Simulated over wall-clock seconds for one robot (firmware or direct)."""
+) -> tuple[float, float]:
+    """Simulated over wall-clock and over CPU seconds for one robot (firmware or direct)."""
     config = robot_config(genome, BENCH_ROBOT, 1, algorithm="D", seed=1, evaluation_time_s=10.0)
     with World(settings=settings) as world:
         driven = add_driven(world, genome, BENCH_ROBOT, config, firmware, np.random.default_rng(1))
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         run_world(world, [driven], seconds)
-        return seconds / (time.perf_counter() - start)
+        wall, cpu = time.perf_counter() - start, time.thread_time() - cpu
+        return seconds / wall, seconds / max(cpu, 1e-9)
 
 
 def crowd_rtf(
@@ -89,8 +95,8 @@ def run_bench(
 ) -> BenchResult:
     """All figures for spider9."""
     genome = read_genome(BENCH_ROBOT)
-    direct = single_rtf(genome, False, seconds, settings)
-    firmware = single_rtf(genome, True, seconds, settings)
+    direct, direct_cpu = single_rtf(genome, False, seconds, settings)
+    firmware, firmware_cpu = single_rtf(genome, True, seconds, settings)
     crowd, memory = crowd_rtf(genome, 30, crowd_seconds, settings)
     return BenchResult(
         BENCH_ROBOT,
@@ -102,4 +108,7 @@ def run_bench(
         round(firmware / direct, 3),
         round(crowd, 3),
         round(memory, 2),
+        round(firmware_cpu, 2),
+        round(direct_cpu, 2),
+        round(firmware_cpu / direct_cpu, 3),
     )
