@@ -1,12 +1,14 @@
 """Where a firmware-in-the-loop control tick of the twin spends its time (spider9).
 
-Run: .venv/bin/python bench/twin_profile.py [--seconds 30] [--cprofile]
-Each stage of `FirmwareController.tick` and of the world step is wrapped in a timer for one
-run (the wrappers cost well under a microsecond each); the stage means are per control tick
-(a stage that runs every other tick, like the tracker fix, is averaged over all ticks).
-Plain runs without wrappers give the per-tick totals of the firmware and the direct paths;
-`firmware - direct` is what the firmware and the twin buses add. With `--cprofile` the
-instrumented run is replaced by a cProfile run and its top functions are printed.
+Run: .venv/bin/python bench/twin_profile.py [--seconds 30] [--wall] [--cprofile]
+Plain runs without instrumentation give the per-tick totals (wall-clock and CPU time) of the
+firmware and the direct paths, interleaved; `firmware - direct` is what the firmware and the
+twin buses add. Then each stage of `FirmwareController.tick` and of the world step is wrapped
+in a timer for one more run; the stage means are per control tick (a stage that runs every
+other tick, like the tracker fix, is averaged over all ticks). Stages are timed in thread CPU
+time (a shared machine's waits for a core are not counted), less the timer's own cost, or
+with `--wall` by the wall clock. Nested stages are included in the totals around them. With
+`--cprofile` the instrumented run is replaced by a cProfile run and its top functions.
 """
 
 from __future__ import annotations
@@ -30,25 +32,35 @@ from sim.scenarios import Driven, add_driven, robot_config, run_world
 from sim.world import World
 
 
-class StageTimes:
-    """Accumulated perf_counter seconds per stage name."""
+def _call_cost(clock: Callable[[], float], calls: int = 100_000) -> float:
+    start = clock()
+    for _ in range(calls):
+        clock()
+    return (clock() - start) / calls
 
-    def __init__(self) -> None:
+
+class StageTimes:
+    """Accumulated seconds per stage name, by a clock less its own cost per reading."""
+
+    def __init__(self, clock: Callable[[], float] = time.thread_time) -> None:
         self.seconds: dict[str, float] = {}
+        self.clock = clock
+        self.overhead = _call_cost(clock)
 
     def wrap(self, owner: object, attribute: str, stage: str) -> None:
-        """Replace `owner.attribute` (a bound method) by a timed call of it."""
-        inner: Callable[..., Any] = getattr(owner, attribute)
-        seconds = self.seconds
+        """Replace `owner.attribute` (a bound method) by a timed call of it (if it has one)."""
+        inner: Callable[..., Any] | None = getattr(owner, attribute, None)
+        if inner is None:
+            return
+        seconds, clock, overhead = self.seconds, self.clock, self.overhead
         seconds.setdefault(stage, 0.0)
-        clock = time.perf_counter
 
         def timed(*args: Any, **kwargs: Any) -> Any:
             start = clock()
             try:
                 return inner(*args, **kwargs)
             finally:
-                seconds[stage] += clock() - start
+                seconds[stage] += clock() - start - overhead
 
         object.__setattr__(owner, attribute, timed)  # frozen dataclasses too
 
@@ -77,7 +89,8 @@ def instrument(controller: FirmwareController, world: World, times: StageTimes) 
     robot, hardware = twin.robot, twin.hardware
     times.wrap(robot, "fix", "tracker fix (robot.fix)")
     times.wrap(controller.trail, "add", "tracker trail (Trail.add)")
-    times.wrap(robot, "core_state", "physics readout (robot.core_state)")
+    readout = "core_state" if hasattr(robot, "core_state") else "core_motion"  # older twins
+    times.wrap(robot, readout, f"physics readout (robot.{readout})")
     times.wrap(robot, "light_sensor", "light sensor pose (robot.light_sensor)")
     times.wrap(twin.light, "level", "light model (LightModel.level)")
     times.wrap(twin.chips, "sense", "chips fed (TwinChips.sense)")
@@ -91,13 +104,13 @@ def instrument(controller: FirmwareController, world: World, times: StageTimes) 
     times.wrap(controller, "tick", "controller tick total")
     client = world.client
     step = pb.stepSimulation
-    seconds = times.seconds
+    seconds, clock, overhead = times.seconds, times.clock, times.overhead
     seconds["physics (stepSimulation)"] = 0.0
 
     def timed_step() -> None:
-        start = time.perf_counter()
+        start = clock()
         step(physicsClientId=client)
-        seconds["physics (stepSimulation)"] += time.perf_counter() - start
+        seconds["physics (stepSimulation)"] += clock() - start - overhead
 
     world.step = _stepper(world, timed_step)  # type: ignore[method-assign]
     times.wrap(robot, "check", "blow-up check (robot.check)")
@@ -115,11 +128,13 @@ def _stepper(world: World, physics: Callable[[], None]) -> Callable[..., None]:
     return step
 
 
-def stage_breakdown(genome: Genome, seconds: float) -> tuple[dict[str, float], int]:
+def stage_breakdown(
+    genome: Genome, seconds: float, clock: Callable[[], float] = time.thread_time
+) -> tuple[dict[str, float], int]:
     """Microseconds per control tick of each stage (one instrumented firmware run)."""
     world, driven = _world_and_robot(genome, True)
     assert driven.firmware is not None
-    times = StageTimes()
+    times = StageTimes(clock)
     with world:
         instrument(driven.firmware, world, times)
         run_world(world, [driven], seconds)
@@ -145,6 +160,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per run")
     parser.add_argument("--repeats", type=int, default=3, help="plain runs of each path")
+    parser.add_argument("--wall", action="store_true", help="time stages by the wall clock")
     parser.add_argument("--cprofile", action="store_true")
     args = parser.parse_args()
     genome = read_genome(BENCH_ROBOT)
@@ -165,8 +181,10 @@ def main() -> None:
     if args.cprofile:
         print(cprofile_run(genome, args.seconds))
         return
-    stages, ticks = stage_breakdown(genome, args.seconds)
-    print(f"stages, us per control tick ({ticks} ticks, instrumented run):")
+    clock = time.perf_counter if args.wall else time.thread_time
+    stages, ticks = stage_breakdown(genome, args.seconds, clock)
+    kind = "wall-clock" if args.wall else "CPU"
+    print(f"stages, {kind} us per control tick ({ticks} ticks, instrumented run):")
     for stage, us in stages.items():
         print(f"  {stage:42s} {us:7.1f}")
 
