@@ -57,6 +57,7 @@ from sim.life_arena import ArenaError, ArenaKeys, ArenaProcess, free_udp_ports
 from sim.life_mating import SimTimeMatingAgent
 from sim.life_tracking import CameraFeed, GroundTruthFeed
 from sim.photocell import PhotocellModel
+from sim.righting import Righter
 from sim.robot import SimRobot
 from sim.twin import FirmwareTwin
 from sim.world import ARENA_LEDS, World
@@ -236,6 +237,7 @@ class TwinRobot:
         self.robot: SimRobot = world.add_robot(
             genome.body, config.name, pose[:2], pose[2], config.marker_id
         )
+        self.righter = Righter(self.robot)  # the operator who puts it back on its feet
         self.learner: Learner | None = make_learner(config)
         self.twin = FirmwareTwin(
             self.robot, config, self.learner, world.settings, world.light, lambda: world.time, rng
@@ -427,6 +429,19 @@ class LifeRun:
                 + ("" if evaluation.reason == "ok" else f"  ({evaluation.reason})"),
             )
 
+    def _right_fallen(self, t: float) -> None:
+        """The operator rights robots that have lain on their back or side (sim.righting)."""
+        for r in self.robots:
+            righting = r.righter.check(t)
+            if righting is not None:
+                self.event(
+                    t,
+                    "righted",
+                    r.name,
+                    f"lay tilted {righting.tilt_deg:.0f} deg for {r.righter.delay_s:.0f} s: "
+                    f"set upright at ({righting.x:.2f}, {righting.y:.2f}) by the operator",
+                )
+
     def _look_for_child(self, t: float, answer: Any) -> None:
         if self.child is not None or not isinstance(answer, dict):
             return
@@ -567,11 +582,14 @@ class LifeRun:
         live_started = self.wall()
         child_until = math.inf
         report_every = round(60.0 * world.settings.control_hz)
+        righting_every = round(world.settings.control_hz)
         while True:
             for r in list(self.robots):
                 self._tick_robot(r, world, feed)
             world.step()
             feed.observe()
+            if world.ticks % righting_every == 0:
+                self._right_fallen(world.time)
             if self.child is not None and self.child_robot is None:
                 self.child_robot = self._birth(world, arena, ports)
                 self.robots.append(self.child_robot)

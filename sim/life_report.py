@@ -157,6 +157,7 @@ def summary_json(run: LifeRun, plot: Path | None) -> dict[str, Any]:
             for r in run.robots
         },
         "evaluations": {r.name: len(r.evaluations) for r in run.robots},
+        "righted": {r.name: len(r.righter.history) for r in run.robots},
         "sim_s": round(run.sim_s, 2),
         "wall_s": round(run.wall(), 1),
         "tracking": run.feed_kind,
