@@ -59,6 +59,16 @@ def swap_matrices(f: FloatArray) -> SwapMatrices:
     return SwapMatrices(f, delta, d, np.std(delta, axis=1), np.std(d, axis=0))
 
 
+def valid_sigmas(m: SwapMatrices, valid: NDArray[np.bool_]) -> tuple[float, float]:
+    """Table 7.1's two means with invalid pairings left out (each sigma over the valid ones)."""
+    if valid.shape != m.f.shape:
+        raise ValueError(f"swap matrix: valid mask {valid.shape} does not match F {m.f.shape}")
+    keep = valid | np.eye(m.f.shape[0], dtype=bool)
+    delta = np.where(keep, m.delta, np.nan)
+    d = np.where(keep, m.d, np.nan)
+    return float(np.mean(np.nanstd(delta, axis=1))), float(np.mean(np.nanstd(d, axis=0)))
+
+
 def best_own_counts(f: FloatArray) -> tuple[int, int]:
     """(bodies whose own brain is their best, brains whose own body is their best); ties count."""
     own = np.diag(f)

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy import stats
 
 from genome.body import Body
@@ -14,7 +15,13 @@ from genome.parts import PartType
 from genome.tree_distance import tree_edit_distance
 from sim.study.plotting import markdown_table, p_text, save
 from sim.study.swap import genome_from_text, group_robots, matrix_task_id, source_task_ids
-from sim.study.swap_matrices import FloatArray, SwapMatrices, best_own_counts, swap_matrices
+from sim.study.swap_matrices import (
+    FloatArray,
+    SwapMatrices,
+    best_own_counts,
+    swap_matrices,
+    valid_sigmas,
+)
 from sim.study.tasks import TaskResult
 
 # Table 7.1: mean standard deviation of Delta ("Fixed Bodies") and D ("Fixed Brains"), 25 robots
@@ -42,6 +49,18 @@ def group_matrix(params: dict[str, Any], results: dict[str, TaskResult], group: 
     scale, _ = fitness_unit(params)
     rows = [results[matrix_task_id(group, i)].summary["fitness"] for i in range(params["robots"])]
     return scale * np.array(rows, dtype=np.float64)
+
+
+def valid_matrix(
+    params: dict[str, Any], results: dict[str, TaskResult], group: str
+) -> NDArray[np.bool_]:
+    """Which pairings ran without a physics failure."""
+    n = params["robots"]
+    out = np.ones((n, n), dtype=bool)
+    for i in range(n):
+        for record in results[matrix_task_id(group, i)].records:
+            out[i, record["brain"]] = not record["invalid"]
+    return out
 
 
 def distance_matrix(bodies: list[Body]) -> FloatArray:
@@ -132,7 +151,7 @@ def _figure_distance(
         x, y = points[group]
         ax.scatter(x, y, s=14, alpha=0.7)
         ax.axhline(0.0, color="grey", linewidth=0.8)
-        ax.set_xlabel("tree edit distance between the brain's own body and the new one")
+        ax.set_xlabel("TED(brain's own body, new body)")
         ax.set_ylabel(f"d = f(new body) - f(own body) ({unit})")
         ax.set_title(GROUP_TITLES[group], fontsize=9)
         ax.grid(alpha=0.3)
@@ -226,6 +245,7 @@ def write_swap_report(
         for g in groups
     }
     mats = {g: swap_matrices(group_matrix(params, results, g)) for g in groups}
+    valid = {g: valid_matrix(params, results, g) for g in groups}
     teds = {g: distance_matrix(bodies[g]) for g in groups}
 
     lines = [
@@ -271,6 +291,16 @@ def write_swap_report(
         + [f"{mats[g].mean_sigma_d / mats[g].mean_sigma_delta:.2f}" for g in groups]
         + [f"{TABLE_7_1[g]['d'] / TABLE_7_1[g]['delta']:.2f}" for g in groups],
     ]
+    without = {g: valid_sigmas(mats[g], valid[g]) for g in groups}
+    if any(not valid[g].all() for g in groups):
+        rows += [
+            ["sigma_delta without invalid trials"]
+            + [f"{without[g][0]:.3f}" for g in groups]
+            + ["-" for _ in groups],
+            ["sigma_d without invalid trials"]
+            + [f"{without[g][1]:.3f}" for g in groups]
+            + ["-" for _ in groups],
+        ]
     lines += [
         markdown_table(header, rows),
         "",
@@ -278,7 +308,9 @@ def write_swap_report(
         "25 robots per group. sigma_delta_i is the population standard deviation over the N "
         "brains j of delta_ij = f_ij - f_ii for body i (j = i included, mu = 1/N sum_j, §7.3), "
         "sigma_d_i over the N bodies for brain i; the table averages them over i. A larger "
-        "sigma_d means a brain's result depends more on the body it drives.",
+        "sigma_d means a brain's result depends more on the body it drives. A trial whose "
+        "physics fails (see the end) counts as speed 0, as in learning; the last rows leave "
+        "those pairings out.",
         "",
         "## The swap matrices",
         "",
@@ -374,6 +406,7 @@ def write_swap_report(
         "group",
         "mean pairwise TED",
         "max TED",
+        "mean TED / (parts_i + parts_j)",
         f"mean d_ij, i != j ({unit})",
         "Spearman rho (TED, d)",
         "p",
@@ -381,6 +414,8 @@ def write_swap_report(
     rows = []
     for g in groups:
         upper = teds[g][np.triu_indices(n, 1)]
+        parts = np.array([len(b) for b in bodies[g]], dtype=np.float64)
+        sizes = parts[:, None] + parts[None, :]
         x, y = points[g]
         rho = _spearman(x, y)
         rows.append(
@@ -388,6 +423,7 @@ def write_swap_report(
                 GROUP_TITLES[g],
                 f"{np.mean(upper):.1f}",
                 f"{np.max(upper):.0f}",
+                f"{np.mean(upper / sizes[np.triu_indices(n, 1)]):.3f}",
                 f"{np.mean(y):.3f}",
                 f"{rho[0]:+.2f}" if rho else "-",
                 p_text(rho[1]) if rho else "-",

@@ -12,7 +12,7 @@ from sim.study.config import StudyConfigError, load_scale
 from sim.study.runner import StudyOutcome, run_study
 from sim.study.store import ResultStore
 from sim.study.swap import parse_params
-from sim.study.swap_matrices import best_own_counts, swap_matrices
+from sim.study.swap_matrices import best_own_counts, swap_matrices, valid_sigmas
 from sim.study.tasks import TaskResult
 
 TINY = """
@@ -67,6 +67,12 @@ def test_delta_d_and_their_deviations_match_a_hand_computation() -> None:
     assert best_own_counts(f) == (2, 2)
     with pytest.raises(ValueError, match="square"):
         swap_matrices(np.zeros((2, 3)))
+    # Leaving out body 0 + brain 1: row 0 keeps delta [0, -1], column 1 keeps d [0, -1].
+    valid = np.ones((3, 3), dtype=bool)
+    valid[0, 1] = False
+    delta_mean, d_mean = valid_sigmas(m, valid)
+    assert delta_mean == pytest.approx((0.5 + m.sigma_delta[1] + m.sigma_delta[2]) / 3)
+    assert d_mean == pytest.approx((m.sigma_d[0] + 0.5 + m.sigma_d[2]) / 3)
 
 
 @pytest.fixture(scope="module")
