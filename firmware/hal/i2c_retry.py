@@ -102,6 +102,7 @@ class StaleGuard(Generic[T]):
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         self._last = fallback
+        self._fresh: Reading[T] | None = None  # the last fresh reading, of `_last`
         self._policy = policy
         self._sleep = sleep
         self._failures = 0
@@ -113,7 +114,11 @@ class StaleGuard(Generic[T]):
         return self._failures
 
     def read(self, transaction: Callable[[], T]) -> Reading[T]:
-        """The fresh value, or the last good one marked stale when the bus keeps failing."""
+        """The fresh value, or the last good one marked stale when the bus keeps failing.
+
+        A fresh read that returns the very object of the last one (a sensor code that did
+        not change) gives the same (immutable) Reading again instead of a new one.
+        """
         try:
             value = transaction()
         except OSError as error:
@@ -123,9 +128,12 @@ class StaleGuard(Generic[T]):
                 value = retry_after_failure(error, transaction, self._policy, self._sleep)
             except OSError as last:
                 return self._stale(last)
-        self._last = value
-        self._failures = 0
-        return Reading(value)
+        fresh = self._fresh
+        if fresh is None or self._failures > 0 or value is not self._last:
+            self._last = value
+            self._failures = 0
+            fresh = self._fresh = Reading(value)
+        return fresh
 
     def _stale(self, error: OSError) -> Reading[T]:
         self._failures += 1

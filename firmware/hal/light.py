@@ -174,6 +174,8 @@ class PCF8591Photocell:
         self._policy = policy
         self._sleep = sleep
         self._guard = StaleGuard(0, policy, sleep)
+        # The last guard reading, the inversion it was read with, and its light reading.
+        self._last: tuple[Reading[int], bool, LightReading] | None = None
 
     def setup(self) -> None:
         """Select the input and make one conversion; raises DeviceError when absent."""
@@ -194,6 +196,10 @@ class PCF8591Photocell:
         return _clip01(1.0 - fraction if self.inverted else fraction)
 
     def read(self) -> LightReading:
-        """The light level; the ADC code as raw."""
+        """The light level; the ADC code as raw (the same object while the reading holds)."""
         reading = self._guard.read(self._code)
-        return LightReading(self.level_of(reading.value), float(reading.value), reading.stale)
+        last = self._last
+        if last is None or last[0] is not reading or last[1] != self.inverted:
+            light = LightReading(self.level_of(reading.value), float(reading.value), reading.stale)
+            last = self._last = (reading, self.inverted, light)
+        return last[2]
