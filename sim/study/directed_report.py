@@ -327,12 +327,24 @@ def write_directed_report(
         "",
     ]
 
+    # First and last quarter of the generations (at least one each), means over runs.
+    quarter = max(1, params["generations"] // 4)
     decreasing = []
+    first_deltas, last_deltas = [], []
     for robot in robots:
         for target in targets:
             curve = _curve(params, results, robot, target, "mean_deviation_deg")
-            if len(curve) >= 2 and not (math.isnan(curve[0]) or math.isnan(curve[-1])):
-                decreasing.append(curve[-1] < curve[0])
+            early, late = curve[:quarter], curve[-quarter:]
+            if params["generations"] >= 2 and not (np.isnan(early).all() or np.isnan(late).all()):
+                first_deltas.append(float(np.nanmean(early)))
+                last_deltas.append(float(np.nanmean(late)))
+                decreasing.append(last_deltas[-1] < first_deltas[-1])
+    spread = (
+        f" (all cases: {np.mean(first_deltas):.1f}° -> {np.mean(last_deltas):.1f}°; a "
+        "population heading in random directions averages 90°)"
+        if decreasing
+        else ""
+    )
     all_best = [_best(s, "deviation_deg") for group in summaries.values() for s in group]
     all_best = [v for v in all_best if not math.isnan(v)]
     speeds = {
@@ -357,9 +369,9 @@ def write_directed_report(
         ),
         (
             THESIS_FINDINGS["decrease"],
-            f"ours: the population's mean delta is lower in the last generation than in the "
-            f"first in {sum(decreasing)} of {len(decreasing)} robot x target cases (means over "
-            "runs)",
+            f"ours: the population's mean delta is lower in the last {quarter} generation(s) "
+            f"than in the first {quarter} in {sum(decreasing)} of {len(decreasing)} robot x "
+            f"target cases (means over runs){spread}",
         ),
         (
             THESIS_FINDINGS["deviation"],
@@ -423,7 +435,8 @@ def write_directed_report(
         "## Deviation over generations (Figure 6.4)",
         "",
         f"Mean delta of the {params['population']} controllers of each generation (elites "
-        f"included), averaged over the runs; one colour per target.",
+        "included), averaged over the runs; one colour per target. Random directions "
+        "average 90°.",
         "",
         "![Figure 6.4](directed_fig6_4.png)",
         "",
