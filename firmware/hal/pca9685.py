@@ -36,6 +36,7 @@ OSCILLATOR_HZ = 25e6
 PRESCALE_MIN = 3
 PRESCALE_MAX = 255
 OSCILLATOR_SETTLE_S = 0.0005  # wait between waking and restarting
+COUNTS_TABLE_MAX = 4096  # remembered pulse widths (servos use at most about 2000)
 
 
 def prescale_for(frequency_hz: float, oscillator_hz: float = OSCILLATOR_HZ) -> int:
@@ -90,6 +91,8 @@ class PCA9685:
         self.oscillator_hz = oscillator_hz  # real chips' oscillators are off by a few %
         self.prescale = prescale_for(frequency_hz, oscillator_hz)
         self._sleep = sleep
+        self._counts: dict[float, int] = {}  # pulse width (us) -> counts, see pulse_counts_of
+        self._counts_period = 0.0
 
     @property
     def period_s(self) -> float:
@@ -129,13 +132,26 @@ class PCA9685:
         return min(max(counts, 0), STEPS - 1)
 
     def pulse_counts_of(self, pulses_us: Sequence[float]) -> list[int]:
-        """`pulse_counts` of several pulse widths (the same arithmetic, elementwise).
+        """`pulse_counts` of several pulse widths, remembered per width.
 
-        A plain loop: for the 16 channels at most, cheaper than numpy's per-call overhead.
+        Servo pulses are whole microseconds in a calibrated range, so after the first
+        ticks each tick's conversion is a table look-up. The table is kept for the current
+        period (prescale and oscillator) and restarted when it grows past COUNTS_TABLE_MAX.
         """
-        period, top = self.period_s, STEPS - 1
-        counts = [round(pulse * 1e-6 / period * STEPS) for pulse in pulses_us]
-        return [(top if c > top else c) if c >= 0 else 0 for c in counts]
+        period = self.period_s
+        table = self._counts
+        if period != self._counts_period:
+            table.clear()
+            self._counts_period = period
+        try:
+            return [table[pulse] for pulse in pulses_us]
+        except KeyError:
+            if len(table) > COUNTS_TABLE_MAX:
+                table.clear()
+            for pulse in pulses_us:
+                if pulse not in table:
+                    table[pulse] = self.pulse_counts(pulse)
+            return [table[pulse] for pulse in pulses_us]
 
     def set_pwm(self, channel: int, on: int, off: int) -> None:
         """Write a channel's ON and OFF counts (0..4095) in one block write."""

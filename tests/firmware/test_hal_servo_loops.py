@@ -69,3 +69,17 @@ def test_bank_rejects_bad_float_arrays_like_any_other_targets() -> None:
         bank.command(np.zeros(4), DT)
     with pytest.raises(ValueError, match="dt must be > 0"):
         bank.command(np.zeros(3), 0.0)
+
+
+def test_remembered_counts_follow_the_period_and_stay_bounded() -> None:
+    clock = ManualClock()
+    driver = pca.PCA9685(MockSMBus([MockPCA9685()], clock=clock), sleep=clock.sleep)
+    before = driver.pulse_counts_of([1500, 1500.0, 2000])
+    driver.oscillator_hz *= 1.05  # a measured oscillator: another period, other counts
+    after = driver.pulse_counts_of([1500, 1500.0, 2000])
+    assert after == [driver.pulse_counts(p) for p in (1500, 1500.0, 2000)] != before
+    widths = [500.0 + 0.25 * i for i in range(3 * pca.COUNTS_TABLE_MAX)]
+    for start in range(0, len(widths), 16):
+        chunk = widths[start : start + 16]
+        assert driver.pulse_counts_of(chunk) == [driver.pulse_counts(p) for p in chunk]
+    assert len(driver._counts) <= pca.COUNTS_TABLE_MAX + 16
