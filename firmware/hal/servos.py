@@ -246,12 +246,21 @@ class ServoBank:
 
     def speed_limits(self) -> NDArray[np.float64]:
         """Each servo's current speed limit (rad/s): 0 until it is enabled, then ramping up."""
-        since_enable = self._since_start - self.enable_interval_s * np.arange(self.servo_count)
-        if self.ramp_time_s == 0.0:
-            fraction = (since_enable >= 0.0).astype(float)
-        else:
-            fraction = np.clip(since_enable / self.ramp_time_s, 0.0, 1.0)
-        return self.max_speed_rad_s * fraction
+        return np.array(self._speed_limit_list())
+
+    def _speed_limit_list(self) -> list[float]:
+        since, interval = self._since_start, self.enable_interval_s
+        ramp, top = self.ramp_time_s, self.max_speed_rad_s
+        limits = []
+        for i in range(self.servo_count):
+            since_enable = since - interval * i
+            if ramp == 0.0:
+                fraction = 1.0 if since_enable >= 0.0 else 0.0
+            else:
+                fraction = since_enable / ramp
+                fraction = 0.0 if fraction < 0.0 else (1.0 if fraction > 1.0 else fraction)
+            limits.append(top * fraction)
+        return limits
 
     def command(self, targets_rad: ArrayLike, dt: float) -> NDArray[np.float64]:
         """Move every servo toward its target for one tick of `dt` seconds; new positions.
@@ -269,11 +278,11 @@ class ServoBank:
         self._since_start += dt
         limits: list[float] | None = None
         if not self._ramped:
-            ramp = self.speed_limits()
+            ramp = self._speed_limit_list()
             # Time only grows, so once every limit is at full speed it stays there.
-            self._ramped = bool(np.all(ramp == self.max_speed_rad_s))
+            self._ramped = all(limit == self.max_speed_rad_s for limit in ramp)
             if not self._ramped:
-                limits = ramp.tolist()
+                limits = ramp
         full = self.max_speed_rad_s * dt
         positions = []
         # Conditional expressions are min(max(x, low), high) without two builtin calls.

@@ -83,3 +83,17 @@ def test_remembered_counts_follow_the_period_and_stay_bounded() -> None:
         chunk = widths[start : start + 16]
         assert driver.pulse_counts_of(chunk) == [driver.pulse_counts(p) for p in chunk]
     assert len(driver._counts) <= pca.COUNTS_TABLE_MAX + 16
+
+
+@pytest.mark.parametrize("ramp_s", [0.0, 0.7])
+def test_speed_limits_ramp_like_the_array_formula(ramp_s: float) -> None:
+    bank = ServoBank(Recorder(), random_calibrations(np.random.default_rng(2), range(9)))
+    bank.ramp_time_s, bank.enable_interval_s = ramp_s, 0.13
+    for _ in range(120):
+        bank.command(np.zeros(9), 0.013)
+        since = bank._since_start - bank.enable_interval_s * np.arange(9)
+        if ramp_s == 0.0:
+            fraction = (since >= 0.0).astype(float)
+        else:
+            fraction = np.clip(since / ramp_s, 0.0, 1.0)
+        assert bank.speed_limits().tolist() == (bank.max_speed_rad_s * fraction).tolist()
