@@ -283,13 +283,15 @@ class ServoBank:
             self._ramped = all(limit == self.max_speed_rad_s for limit in ramp)
             if not self._ramped:
                 limits = ramp
-        full = self.max_speed_rad_s * dt
+        if limits is None:
+            bounds = [self.max_speed_rad_s * dt] * len(wanted)
+        else:
+            bounds = [limit * dt for limit in limits]
         positions = []
         # Conditional expressions are min(max(x, low), high) without two builtin calls.
-        for i, (target, low, high, position) in enumerate(
-            zip(wanted, self._low_list, self._high_list, self._positions_list, strict=True)
+        for target, low, high, position, bound in zip(
+            wanted, self._low_list, self._high_list, self._positions_list, bounds, strict=True
         ):
-            bound = full if limits is None else limits[i] * dt
             target = low if low > target else target
             step = (high if high < target else target) - position
             step = -bound if -bound > step else step
