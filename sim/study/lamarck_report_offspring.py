@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -195,12 +196,18 @@ def _retention_lines(
     save(fig, out / "lamarck_fig8_5.png")
     fit = linear_fit(kept, gain)
     rho = spearman(kept, gain) if len(kept) >= 3 else None
-    fit_text = (
-        f"linear fit R^2 = {fit['r2']:.3f}, p = {p_cell(fit['p'])}"
-        if fit
-        else "no fit (too few points)"
-    )
-    rho_text = f"; Spearman rho = {rho.statistic:.2f}, p = {p_cell(rho.p_value)}" if rho else ""
+    if fit is not None:
+        fit_text = f"linear fit R^2 = {fit['r2']:.3f}, p = {p_cell(fit['p'])}"
+    elif len(set(kept)) == 1:
+        fit_text = (
+            f"no fit: the best CPPN kept {kept[0]:.1f} % parental genes throughout for every "
+            "offspring (nothing to correlate at this budget)"
+        )
+    else:
+        fit_text = "no fit (fewer than 3 offspring)"
+    rho_text = ""
+    if rho is not None and not math.isnan(rho.statistic):
+        rho_text = f"; Spearman rho = {rho.statistic:.2f}, p = {p_cell(rho.p_value)}"
     return [
         "### Parental retention against improvement (Figure 8.5)",
         "",
