@@ -135,9 +135,11 @@ class TwinMPU6050(MockMPU6050):
             round(wy * per_rad_s),
             round(wz * per_rad_s),
         )
-        # Saturate like the chip (min(max(word, -0x8000), 0x7FFF) without the builtin calls).
-        words = [(0x7FFF if w > 0x7FFF else w) if w >= -0x8000 else -0x8000 for w in raw]
-        self._latched = list(_SAMPLE_WORDS.pack(*words))
+        try:
+            packed = _SAMPLE_WORDS.pack(*raw)
+        except struct.error:  # past full scale: saturate like the chip
+            packed = _SAMPLE_WORDS.pack(*(min(max(w, -0x8000), 0x7FFF) for w in raw))
+        self._latched = list(packed)
 
     def i2c_read(self, length: int, now: float) -> list[int]:
         """The driver's 14-byte burst from ACCEL_XOUT_H straight from the latch."""
