@@ -86,8 +86,10 @@ FERTILE_RADIUS_M = 0.7
 # window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
 # makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
 LIFE_LIGHT_WEIGHT = 30.0
-# RL PoWER's reward memory in the demo (firmware.learning.rlpower): 1 = the thesis's learner.
-LIFE_REWARD_MEMORY = 1.0
+# RL PoWER's reward memory in the demo (firmware.learning.rlpower; 1 = the thesis's learner):
+# with 0.8 a reward is worth half after 3 evaluations, so a robot stuck at a wall stops being
+# pulled back to the gaits that walked well on open floor (sim/README.md, full lives).
+LIFE_REWARD_MEMORY = 0.8
 
 
 @dataclass(frozen=True)
@@ -97,15 +99,20 @@ class LifeOptions:
     out: Path
     seed: int = 2
     fast: bool = False
-    budget_s: float = 480.0  # wall-clock budget of the simulated life (after set-up)
-    max_sim_s: float = 1800.0  # simulation time the parents have to become parents
+    budget_s: float = 1200.0  # wall-clock budget of the simulated life (after set-up)
+    max_sim_s: float = 3600.0  # simulation time the parents have to become parents
     evaluation_s: float = 20.0
     child_s: float = 60.0  # simulation time the child learns after its birth
     start: str = "far"
     full_render_every: int = 0
     light_weight: float = LIFE_LIGHT_WEIGHT
-    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S
+    wait_for_mate_s: float | None = None  # None: a fertile parent waits until the run ends
     reward_memory: float = LIFE_REWARD_MEMORY
+
+    @property
+    def mate_wait_s(self) -> float:
+        """How long a fertile parent stands still for a mate (simulated s)."""
+        return self.max_sim_s if self.wait_for_mate_s is None else self.wait_for_mate_s
 
     def __post_init__(self) -> None:
         if not 0.0 < self.reward_memory <= 1.0:
@@ -116,7 +123,7 @@ class LifeOptions:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} = {value} must be > 0")
-        for name in ("light_weight", "wait_for_mate_s"):
+        for name in ("light_weight", "mate_wait_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} = {value} must be >= 0")
@@ -330,7 +337,7 @@ class LifeRun:
             self.options.seed * 10 + marker,
             self.options.evaluation_s,
             self.options.light_weight,
-            self.options.wait_for_mate_s,
+            self.options.mate_wait_s,
             self.options.reward_memory,
         )
         pose = STARTS[self.options.start][name]
@@ -501,7 +508,7 @@ class LifeRun:
             self.options.seed * 10 + pack_config.marker_id,
             self.options.evaluation_s,
             self.options.light_weight,
-            self.options.wait_for_mate_s,
+            self.options.mate_wait_s,
             self.options.reward_memory,
         )
         robot = TwinRobot(

@@ -45,14 +45,14 @@ def register(sub: Any) -> None:
     life.add_argument(
         "--budget",
         type=_seconds,
-        default=480.0,
-        help="compute seconds the parents have to make a child (default 480)",
+        default=1200.0,
+        help="compute seconds the parents have to make a child (default 1200)",
     )
     life.add_argument(
         "--max-sim",
         type=_seconds,
-        default=1800.0,
-        help="simulated seconds the parents have to make a child (default 1800)",
+        default=3600.0,
+        help="simulated seconds the parents have to make a child (default 3600)",
     )
     life.add_argument(
         "--eval-seconds", type=_seconds, default=20.0, help="evaluation window (default 20)"
@@ -85,9 +85,10 @@ def register(sub: Any) -> None:
     life.add_argument(
         "--wait-for-mate",
         type=_non_negative,
-        default=DEFAULT_WAIT_FOR_MATE_S,
-        help="simulated seconds a fertile robot stands still for a mate "
-        f"(default {DEFAULT_WAIT_FOR_MATE_S:g}; 0: it keeps walking)",
+        default=None,
+        help="simulated seconds a fertile robot stands still for a mate (default: until the "
+        f"run ends; the firmware's own default is {DEFAULT_WAIT_FOR_MATE_S:g}; 0: it keeps "
+        "walking)",
     )
     life.add_argument(
         "--reward-memory",
