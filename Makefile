@@ -61,7 +61,7 @@ demo: $(STAMP)
 demo-camera: $(STAMP)
 	$(PY) -m sim life --seed 2 --out demo-camera-out
 
-# Both thesis studies at ci scale (a few minutes on 2 cores); results in study-ci/.
+# The five thesis studies at ci scale (about 6-8 minutes on 2 cores); results in study-ci/.
 studies-ci: $(STAMP)
 	$(PY) -m sim study rlpower --scale ci --out study-ci/rlpower
 	$(PY) -m sim study online-offline --scale ci --out study-ci/online-offline
