@@ -4,6 +4,9 @@ Each figure is simulated seconds per wall-clock second on this process's one cor
 robots learn (RL PoWER D, 10 s windows) so the learner's updates are in the loop too. The
 `_cpu` figures divide by the thread's CPU time instead: on a machine shared with other
 work the wall clock also counts the time the process waited for a core, the CPU time not.
+The single-robot runs are repeated, direct and firmware in turn (SINGLE_REPEATS pairs): the
+real-time factors are the medians of the runs, the cost ratios the medians of the pairs'
+ratios (a pair runs close together in time, so load drifts cancel).
 Memory per robot is the growth of this process's resident set while the 30-robot world was
 built and run, divided by 30.
 """
@@ -23,6 +26,7 @@ from sim.scenarios import add_driven, robot_config, run_world
 from sim.world import World
 
 BENCH_ROBOT = "spider9"
+SINGLE_REPEATS = 3
 GRID_SPACING_M = 0.6
 
 
@@ -36,12 +40,12 @@ class BenchResult:
     solver_iterations: int
     rtf_firmware: float
     rtf_direct: float
-    firmware_cost_ratio: float  # rtf_firmware / rtf_direct
+    firmware_cost_ratio: float  # rtf_firmware / rtf_direct (median over the pairs)
     rtf_30_robots: float
     memory_per_robot_mb: float
     rtf_firmware_cpu: float
     rtf_direct_cpu: float
-    cost_ratio_cpu: float  # rtf_firmware_cpu / rtf_direct_cpu
+    cost_ratio_cpu: float  # rtf_firmware_cpu / rtf_direct_cpu (median over the pairs)
 
     def to_json(self) -> dict[str, object]:
         """The result as a JSON object."""
@@ -91,24 +95,38 @@ def crowd_rtf(
 
 
 def run_bench(
-    seconds: float = 30.0, crowd_seconds: float = 10.0, settings: PhysicsSettings = DEFAULT_PHYSICS
+    seconds: float = 30.0,
+    crowd_seconds: float = 10.0,
+    settings: PhysicsSettings = DEFAULT_PHYSICS,
+    repeats: int = SINGLE_REPEATS,
 ) -> BenchResult:
     """All figures for spider9."""
+    if repeats < 1:
+        raise ValueError(f"run_bench: repeats must be >= 1, got {repeats}")
     genome = read_genome(BENCH_ROBOT)
-    direct, direct_cpu = single_rtf(genome, False, seconds, settings)
-    firmware, firmware_cpu = single_rtf(genome, True, seconds, settings)
+    pairs = []
+    for _ in range(repeats):
+        direct = single_rtf(genome, False, seconds, settings)
+        firmware = single_rtf(genome, True, seconds, settings)
+        pairs.append((direct, firmware))
+
+    def median(values: list[float]) -> float:
+        return float(np.median(values))
+
+    wall = [(d[0], f[0]) for d, f in pairs]
+    cpu = [(d[1], f[1]) for d, f in pairs]
     crowd, memory = crowd_rtf(genome, 30, crowd_seconds, settings)
     return BenchResult(
         BENCH_ROBOT,
         settings.time_step_s,
         settings.control_hz,
         settings.solver_iterations,
-        round(firmware, 2),
-        round(direct, 2),
-        round(firmware / direct, 3),
+        round(median([f for _, f in wall]), 2),
+        round(median([d for d, _ in wall]), 2),
+        round(median([f / d for d, f in wall]), 3),
         round(crowd, 3),
         round(memory, 2),
-        round(firmware_cpu, 2),
-        round(direct_cpu, 2),
-        round(firmware_cpu / direct_cpu, 3),
+        round(median([f for _, f in cpu]), 2),
+        round(median([d for d, _ in cpu]), 2),
+        round(median([f / d for d, f in cpu]), 3),
     )
