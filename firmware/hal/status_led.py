@@ -47,12 +47,13 @@ class StatusLed:
         self.pi = pi
         self.pins = RgbPins() if pins is None else pins
         self._shown: Rgb | None = None
+        self._shown_state: LifeLed | str | None = None  # what `_shown` was last asked as
 
     def setup(self) -> None:
         """Make the three pins outputs and switch the LED off."""
         for gpio in self.pins.gpios:
             self.pi.set_mode(gpio, PIGPIO_OUTPUT)
-        self._shown = None
+        self._shown = self._shown_state = None
         self.show(LifeLed.OFF)
 
     @property
@@ -62,14 +63,16 @@ class StatusLed:
 
     def show(self, state: LifeLed | str) -> None:
         """Light the colour of a life state, or a colour by name ('cyan', 'off', ...)."""
+        if state is self._shown_state:
+            return  # asked again for what is lit (the runtime asks every tick)
         if isinstance(state, LifeLed):
             rgb = state.rgb
         elif state in COLOURS:
             rgb = COLOURS[state]
         else:
             raise ValueError(f"status LED: unknown colour {state!r}; known: {', '.join(COLOURS)}")
-        if rgb == self._shown:
-            return
-        for gpio, lit in zip(self.pins.gpios, rgb, strict=True):
-            self.pi.write(gpio, int(lit != self.pins.active_low))
-        self._shown = rgb
+        if rgb != self._shown:
+            for gpio, lit in zip(self.pins.gpios, rgb, strict=True):
+                self.pi.write(gpio, int(lit != self.pins.active_low))
+            self._shown = rgb
+        self._shown_state = state

@@ -1,12 +1,16 @@
-"""Readings of an unchanged sensor value are handed out again instead of being rebuilt."""
+"""Unchanged sensor values and LED states are handed out or skipped, not redone per tick."""
 
 from __future__ import annotations
+
+import pytest
 
 from firmware.hal.i2c_retry import EREMOTEIO, RetryPolicy, StaleGuard
 from firmware.hal.light import PCF8591Photocell
 from firmware.hal.manual_clock import ManualClock
 from firmware.hal.mock_chips import MockPCF8591
+from firmware.hal.mock_pigpio import MockPi, MockPigpioError
 from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.status_led import LifeLed, StatusLed
 
 
 def test_the_guard_repeats_a_fresh_reading_of_the_same_value_and_not_a_stale_one() -> None:
@@ -50,3 +54,22 @@ def test_the_photocell_repeats_its_light_reading_while_the_code_holds() -> None:
     assert stale.stale and stale.raw == darker.raw
     bus.unstick()
     assert not photocell.read().stale
+
+
+def test_the_led_skips_a_repeated_state_and_retries_after_a_failed_write() -> None:
+    pi = MockPi()
+    led = StatusLed(pi)
+    led.setup()
+    led.show(LifeLed.FERTILE)
+    writes = len(pi.writes)
+    for _ in range(3):
+        led.show(LifeLed.FERTILE)
+    assert len(pi.writes) == writes
+    pi.connected = False  # the daemon went away: the write fails, nothing is taken as lit
+    with pytest.raises(MockPigpioError):
+        led.show(LifeLed.MATING)
+    pi.connected = True
+    led.show(LifeLed.MATING)
+    assert led.shown == LifeLed.MATING.rgb and len(pi.writes) == writes + 3
+    led.show("red")  # the same colour by name: nothing to write
+    assert len(pi.writes) == writes + 3
