@@ -228,6 +228,17 @@ class TwinSMBus:
             address: not isinstance(chip, TwinMPU6050 | TwinPCF8591)
             for address, chip in self.chips.items()
         }
+        # The per-tick block transfers' shortcuts, by address.
+        self._block_readers = {
+            address: chip.read_block
+            for address, chip in self.chips.items()
+            if isinstance(chip, TwinMPU6050)
+        }
+        self._block_writers = {
+            address: chip.write_block
+            for address, chip in self.chips.items()
+            if isinstance(chip, TwinPCA9685)
+        }
         self._clock = clock
 
     def _chip(self, address: int) -> EmulatedChip:
@@ -260,20 +271,21 @@ class TwinSMBus:
 
     def read_i2c_block_data(self, i2c_addr: int, register: int, length: int) -> list[int]:
         """Register byte out, `length` bytes in."""
+        reader = self._block_readers.get(i2c_addr)
+        if reader is not None:
+            return reader(register, length)
         chip = self._chip(i2c_addr)
-        if isinstance(chip, TwinMPU6050):
-            return chip.read_block(register, length)
         now = self._now(i2c_addr)
         chip.i2c_write([register], now)
         return chip.i2c_read(length, now)
 
     def write_i2c_block_data(self, i2c_addr: int, register: int, data: Sequence[int]) -> None:
         """Register byte and data out."""
-        chip = self._chip(i2c_addr)
-        if isinstance(chip, TwinPCA9685):
-            chip.write_block(register, data, self._clock)
+        writer = self._block_writers.get(i2c_addr)
+        if writer is not None:
+            writer(register, data, self._clock)
         else:
-            chip.i2c_write([register, *data], self._now(i2c_addr))
+            self._chip(i2c_addr).i2c_write([register, *data], self._now(i2c_addr))
 
     def close(self) -> None:
         """Nothing to release."""
