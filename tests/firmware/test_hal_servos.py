@@ -121,15 +121,20 @@ def test_sigterm_relaxes_the_servos_then_exits() -> None:
     pi, bank, _ = pigpio_bank()
     for _ in range(30):
         bank.command([0.2, 0.2, 0.2], DT)
-    restore = relax_on_signals(bank, (signal.SIGTERM,))
+    # Another test's library (Ray, a process pool) may have left a handler: start from the default.
+    outer = signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
-        with pytest.raises(SystemExit) as exited:
-            os.kill(os.getpid(), signal.SIGTERM)
-        assert exited.value.code == 128 + signal.SIGTERM
+        restore = relax_on_signals(bank, (signal.SIGTERM,))
+        try:
+            with pytest.raises(SystemExit) as exited:
+                os.kill(os.getpid(), signal.SIGTERM)
+            assert exited.value.code == 128 + signal.SIGTERM
+        finally:
+            restore()
+        assert [pi.pulse_us(g) for g in GPIOS] == [0, 0, 0]
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
     finally:
-        restore()
-    assert [pi.pulse_us(g) for g in GPIOS] == [0, 0, 0]
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+        signal.signal(signal.SIGTERM, outer)
 
 
 def pca_bank() -> tuple[MockSMBus, MockPCA9685, ServoBank, PCA9685Servos]:
