@@ -13,7 +13,6 @@ of a moving robot is not counted yet. Raise the deadband for noisier or slower c
 from __future__ import annotations
 
 import math
-import statistics
 from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -144,9 +143,17 @@ def directed_fitness(
 
 def _circular_mean(angles: Iterable[float]) -> float:
     values = list(angles)
-    s = sum(math.sin(a) for a in values)
-    c = sum(math.cos(a) for a in values)
-    return math.atan2(s, c)
+    return math.atan2(sum(map(math.sin, values)), sum(map(math.cos, values)))
+
+
+def _median(values: list[float]) -> float:
+    """The median of a non-empty list, as `statistics.median` gives it (sorts the list)."""
+    values.sort()
+    n = len(values)
+    half = n // 2
+    if n % 2:
+        return values[half]
+    return (values[half - 1] + values[half]) / 2
 
 
 class Trail:
@@ -181,12 +188,14 @@ class Trail:
         """Take one fix; returns the new smoothed sample, or None if the fix is out of order."""
         if self._last is not None and fix.t <= self._last.t:
             return None
-        self._recent.append(fix)
-        while self._recent and self._recent[0].t < fix.t - self.params.smoothing_s:
-            self._recent.popleft()
-        x = statistics.median(f.x for f in self._recent)
-        y = statistics.median(f.y for f in self._recent)
-        heading = _circular_mean(f.heading for f in self._recent)
+        recent = self._recent
+        recent.append(fix)
+        oldest = fix.t - self.params.smoothing_s
+        while recent and recent[0].t < oldest:
+            recent.popleft()
+        x = _median([f.x for f in recent])
+        y = _median([f.y for f in recent])
+        heading = _circular_mean([f.heading for f in recent])
         if self._anchor is None:
             self._anchor = (x, y)
             self._points.append((fix.t, x, y))
