@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SensorReadings:
     """What a brain may read at a tick (SI units); None where a sensor is absent or stale."""
 

@@ -27,7 +27,7 @@ from firmware.config import RobotConfig
 from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
 from firmware.learning.fitness import FitnessWeights, light_gain
-from firmware.life import LifeMachine, LifeSettings
+from firmware.life import LifeMachine, LifeSettings, LifeState
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
 from firmware.tracking import WindowMeasurement
@@ -36,8 +36,10 @@ from firmware.tracking import WindowMeasurement
 # not (all) ours: the tracker restarted, lost the marker, or missed the start request.
 MIN_TRACKED_FRACTION = 0.5
 
+_LED_OF_STATE = {state: state.led for state in LifeState}  # looked up once, not per tick
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, slots=True)
 class WindowEnd:
     """An evaluation window is over: fetch its measurement and call `complete(index, ...)`."""
 
@@ -48,7 +50,7 @@ class WindowEnd:
     light_gain: float | None = None  # second half's mean light minus the first's (>= 0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TickOutput:
     """What one tick produces: hinge targets (rad), the LED colour and window events."""
 
@@ -95,6 +97,9 @@ class RobotCore:
         self._ended_gain: float | None = None
         self._held: NDArray[np.float64] | None = None
         self.life = LifeMachine(LifeSettings.from_config(config))
+        self._first_dt = 1.0 / config.tick_rate_hz
+        self._window_s = config.evaluation_time_s
+        self._half_window_s = 0.5 * config.evaluation_time_s
 
     @property
     def awaiting(self) -> int | None:
@@ -103,11 +108,13 @@ class RobotCore:
 
     def tick(self, t: float, sensors: SensorReadings) -> TickOutput:
         """Advance to time t (s): the brain's hinge targets and what to show and do."""
-        dt = 1.0 / self.config.tick_rate_hz if self._last_t is None else t - self._last_t
+        last_t = self._last_t
+        dt = self._first_dt if last_t is None else t - last_t
         if dt <= 0.0:
-            raise ValueError(f"RobotCore.tick: time went from {self._last_t} to {t}")
+            raise ValueError(f"RobotCore.tick: time went from {last_t} to {t}")
         self._last_t = t
-        if self.life.waiting and self._held is not None:
+        life = self.life
+        if self._held is not None and life.waiting:
             return self._hold(t, sensors)
         started = None
         if self._start_pending:
@@ -115,18 +122,23 @@ class RobotCore:
             self._window_start = t
             self._light_sums, self._light_counts = [0.0, 0.0], [0, 0]
             started = self.evaluations
-        targets = self.brain.step(t, dt, sensors)
-        self._held = targets
+        targets = self._held = self.brain.step(t, dt, sensors)
         ended = None
-        if self._window_start is not None and self._awaiting is None:
-            window = self.config.evaluation_time_s
-            if sensors.light is not None:
-                half = 0 if t - self._window_start < 0.5 * window else 1
-                self._light_sums[half] += sensors.light
+        light = sensors.light
+        window_start = self._window_start
+        evaluating = window_start is not None and self._awaiting is None
+        if evaluating:
+            assert window_start is not None
+            since = t - window_start
+            if light is not None:
+                half = 0 if since < self._half_window_s else 1
+                self._light_sums[half] += light
                 self._light_counts[half] += 1
-            if t - self._window_start >= window - 1e-9:
+            if since >= self._window_s - 1e-9:
                 ended = self._end_window(t)
-        return TickOutput(targets, self._led(t, sensors), started, ended)
+                evaluating = False  # the window is over: awaiting its measurement
+        state = life.tick(t, light, evaluating, self.best_fitness)
+        return TickOutput(targets, _LED_OF_STATE[state], started, ended)
 
     def _end_window(self, t: float) -> WindowEnd:
         assert self._window_start is not None
@@ -153,7 +165,7 @@ class RobotCore:
 
     def _led(self, t: float, sensors: SensorReadings) -> LifeLed:
         evaluating = self._window_start is not None and self._awaiting is None
-        return self.life.tick(t, sensors.light, evaluating, self.best_fitness).led
+        return _LED_OF_STATE[self.life.tick(t, sensors.light, evaluating, self.best_fitness)]
 
     def fitness_of(
         self,

@@ -108,25 +108,30 @@ class RobotHardware:
     def read_sensors(self) -> SensorReadings:
         """This tick's readings (None for absent or stale sensors); updates `health`."""
         acceleration = rotation = None
-        if self.imu is not None:
-            sample = self.imu.read()
-            self.health.imu_stale = sample.stale
-            if not sample.stale:
-                acceleration = sample.value.acceleration
-                rotation = sample.value.rotation_rate
+        health, imu, light = self.health, self.imu, self.light
+        if imu is not None:
+            sample = imu.read()
+            stale = health.imu_stale = sample.stale
+            if not stale:
+                value = sample.value
+                acceleration = value.acceleration
+                rotation = value.rotation_rate
         light_level = None
-        if self.light is not None:
-            reading: LightReading = self.light.read()
-            self.health.light_stale = reading.stale
-            if not reading.stale:
+        if light is not None:
+            reading: LightReading = light.read()
+            stale = health.light_stale = reading.stale
+            if not stale:
                 light_level = reading.level
         return SensorReadings(acceleration, rotation, light_level)
 
     def show(self, state: LifeLed) -> None:
         """Light the LED (if any); GPIO trouble never stops the loop."""
-        if self.led is not None:
-            with contextlib.suppress(Exception):
-                self.led.show(state)
+        led = self.led
+        if led is not None:
+            try:  # not contextlib.suppress, whose context object costs more every tick
+                led.show(state)
+            except Exception:
+                return
 
     def relax(self) -> None:
         """Switch every servo's pulses off (best effort on a failing bus)."""
