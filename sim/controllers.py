@@ -92,20 +92,22 @@ class FirmwareController:
 
     def tick(self, t: float) -> EvaluationRecord | None:
         """One firmware tick; the evaluation that finished at it, if one did."""
-        motion = self.robot.core_state()  # the physics has not moved since: one read
-        tracked = self._ticks % TRACKING_EVERY_TICKS == 0
+        robot, trail = self.robot, self.trail
+        motion = robot.core_state()  # the physics has not moved since: one read
+        ticks = self._ticks
+        tracked = ticks % TRACKING_EVERY_TICKS == 0
         if tracked:
-            self.trail.add(self.robot.fix(t, motion))
-        self._ticks += 1
+            trail.add(robot.fix(t, motion))
+        self._ticks = ticks + 1
         out = self.twin.tick(motion)
         if out.window_started is not None:
-            self.trail.start(t)
+            trail.start(t)
         end = out.window_end
         if end is None:
             return None
         if not tracked:
-            self.trail.add(self.robot.fix(t, motion))
-        report = self.trail.report(t)
+            trail.add(robot.fix(t, motion))
+        report = trail.report(t)
         measurement = WindowMeasurement(
             report.displacement, max(report.path, report.displacement), report.duration
         )

@@ -82,20 +82,20 @@ class FirmwareTwin:
 
         `motion` is this tick's `robot.core_state()` if the caller read it already.
         """
-        robot = self.robot
+        robot, chips, hardware = self.robot, self.chips, self.hardware
         if motion is None:
             motion = robot.core_state()
         level = None
-        if self.chips.wants_light:
+        if chips.wants_light:
             point, facing = robot.light_sensor(motion)
             level = self.light.level(point, facing)
-        self.chips.sense(motion.rotation, motion.velocity, motion.angular, level)
-        sensors = self.hardware.read_sensors()
+        chips.sense(motion.rotation, motion.velocity, motion.angular, level)
+        sensors = hardware.read_sensors()
         self.last_light = sensors.light
         out = self.core.tick(self._clock(), sensors)
-        self.hardware.servos.command(out.targets_rad, self.period)
-        self.hardware.show(out.led)
-        robot.set_targets(self.chips.servo_targets(self.pi))
+        hardware.servos.command(out.targets_rad, self.period)
+        hardware.show(out.led)
+        robot.set_targets(chips.servo_targets(self.pi))
         return out
 
     def complete(
