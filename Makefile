@@ -9,7 +9,7 @@ EXTRAS := robot,yaml,arena,production,sim,dev,cluster
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo demo-camera genome-demo studies-ci test lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
+.PHONY: demo demo-fast genome-demo studies-ci test lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
 
 $(STAMP): pyproject.toml constraints.txt Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -52,14 +52,14 @@ pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 
 test: lint typecheck pytest
 
-# The life cycle in the twin (python -m sim life), see README.md: ground-truth tracking
-# (--fast) and seed 2, a seed whose parents both learn to reach the LEDs within the budget.
+# The life cycle in the twin (python -m sim life), see README.md: overhead camera frames
+# through the arena's ArUco pipeline, seed 2 (a child after ~1030 simulated s, 3-4 min).
 demo: $(STAMP)
-	$(PY) -m sim life --fast --seed 2 --out demo-out
+	$(PY) -m sim life --seed 2 --out demo-out
 
-# The same life with the ArUco camera pipeline in the loop (slower; other learning paths).
-demo-camera: $(STAMP)
-	$(PY) -m sim life --seed 2 --out demo-camera-out
+# The same life with ground-truth tracking instead of the camera (faster; other learning paths).
+demo-fast: $(STAMP)
+	$(PY) -m sim life --fast --seed 2 --out demo-fast-out
 
 # The five thesis studies at ci scale (about 6-8 minutes on 2 cores); results in study-ci/.
 studies-ci: $(STAMP)
@@ -78,7 +78,7 @@ bench: $(STAMP)
 	$(PY) bench/production_bench.py
 
 clean:
-	rm -rf $(VENV) demo-out genome-demo-out .mypy_cache .pytest_cache .ruff_cache
+	rm -rf $(VENV) demo-out demo-fast-out genome-demo-out .mypy_cache .pytest_cache .ruff_cache
 
 # The robot hat (hardware/hat-pcb): ERC + DRC with zero errors, then fabrication outputs in fab/.
 HAT := hardware/hat-pcb

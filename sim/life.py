@@ -45,6 +45,7 @@ from firmware.config import (
     load_config,
 )
 from firmware.learning.base import Learner
+from firmware.learning.rlpower import VARIANTS
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import JsonFormatter
 from firmware.runtime.service import mating_step
@@ -108,6 +109,7 @@ class LifeOptions:
     light_weight: float = LIFE_LIGHT_WEIGHT
     wait_for_mate_s: float | None = None  # None: a fertile parent waits until the run ends
     reward_memory: float = LIFE_REWARD_MEMORY
+    variant: str = "B"  # RL PoWER variant (Table 5.3: B, two tournament parents)
 
     @property
     def mate_wait_s(self) -> float:
@@ -115,6 +117,8 @@ class LifeOptions:
         return self.max_sim_s if self.wait_for_mate_s is None else self.wait_for_mate_s
 
     def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant {self.variant!r} is not one of {', '.join(VARIANTS)}")
         if not 0.0 < self.reward_memory <= 1.0:
             raise ValueError(f"reward_memory = {self.reward_memory} must be in (0, 1]")
         if self.start not in STARTS:
@@ -189,6 +193,7 @@ def life_config(
     light_weight: float = LIFE_LIGHT_WEIGHT,
     wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S,
     reward_memory: float = LIFE_REWARD_MEMORY,
+    variant: str = "B",
 ) -> RobotConfig:
     """A build pack's robot.toml pointed at the loopback arena and this run's files, with the
     demo's fitness (light gain) and mate wait."""
@@ -207,6 +212,7 @@ def life_config(
     params = dict(pack_config.learner.params)
     if reward_memory != 1.0:
         params["reward_memory"] = reward_memory
+    params["variant"] = variant
     learner = LearnerConfig("rlpower", seed, params)
     paths = PathsConfig(
         checkpoint=state_dir / "checkpoint.json",
@@ -339,6 +345,7 @@ class LifeRun:
             self.options.light_weight,
             self.options.mate_wait_s,
             self.options.reward_memory,
+            self.options.variant,
         )
         pose = STARTS[self.options.start][name]
         robot = TwinRobot(
@@ -510,6 +517,7 @@ class LifeRun:
             self.options.light_weight,
             self.options.mate_wait_s,
             self.options.reward_memory,
+            self.options.variant,
         )
         robot = TwinRobot(
             genome,

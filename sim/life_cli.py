@@ -97,6 +97,12 @@ def register(sub: Any) -> None:
         help="RL PoWER: ranked rewards fade by this factor per evaluation, in (0, 1] "
         "(default: sim.life.LIFE_REWARD_MEMORY; 1 = the thesis's learner)",
     )
+    life.add_argument(
+        "--variant",
+        choices=("A", "B", "C", "D"),
+        default="B",
+        help="RL PoWER variant of the robots' learners (default B, the 2016 robots')",
+    )
     life.set_defaults(func=cmd_life)
 
 
@@ -117,6 +123,7 @@ def cmd_life(args: argparse.Namespace) -> int:
         full_render_every=max(0, args.full_render_every),
         wait_for_mate_s=args.wait_for_mate,
         **({} if args.light_weight is None else {"light_weight": args.light_weight}),
+        variant=args.variant,
         **({} if args.reward_memory is None else {"reward_memory": args.reward_memory}),
     )
     run = LifeRun(options, lambda line: print(line, flush=True))
