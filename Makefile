@@ -53,7 +53,7 @@ pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 test: lint typecheck pytest
 
 # The life cycle in the twin (python -m sim life), see README.md: overhead camera frames
-# through the arena's ArUco pipeline, seed 2 (a child after ~1030 simulated s, 3-4 min).
+# through the arena's ArUco pipeline, seed 2 (a child after 968 simulated s, ~1.5 min).
 demo: $(STAMP)
 	$(PY) -m sim life --seed 2 --out demo-out
 
