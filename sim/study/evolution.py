@@ -40,6 +40,7 @@ of (settings, seed).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import MISSING, asdict, dataclass, field, fields
@@ -53,7 +54,7 @@ from firmware.learning.seeding import SCHEMES, Scheme, parental_retention, seed_
 from genome.body import Body
 from genome.formats import format_genome, parse_text
 from genome.genome import Genome
-from genome.measures import descriptors
+from genome.measures import Descriptors, descriptors
 from genome.tree_distance import tree_edit_distance
 from genome.validation import Limits
 from genome.variation import VariationConfig, random_genome, reproduce
@@ -61,16 +62,7 @@ from sim.study.config import task_seed
 from sim.study.cpg_trials import LearningRun, TrialSettings, learn_cpg, speed_fitness
 
 INHERITANCES: tuple[str, ...] = ("lamarckian", "darwinian")
-DESCRIPTOR_NAMES: tuple[str, ...] = (
-    "branching",
-    "limbs",
-    "length_of_limbs",
-    "coverage",
-    "joints",
-    "proportion",
-    "symmetry",
-    "size",
-)
+DESCRIPTOR_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Descriptors))
 _CURVE_DIGITS = 7
 
 
