@@ -61,7 +61,7 @@ demo: $(STAMP)
 demo-fast: $(STAMP)
 	$(PY) -m sim life --fast --seed 2 --out demo-fast-out
 
-# The five thesis studies at ci scale (about 6-8 minutes on 2 cores); results in study-ci/.
+# The five thesis studies at ci scale (2 min on a quiet 2-core machine); results in study-ci/.
 studies-ci: $(STAMP)
 	$(PY) -m sim study rlpower --scale ci --out study-ci/rlpower
 	$(PY) -m sim study online-offline --scale ci --out study-ci/online-offline
