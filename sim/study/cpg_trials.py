@@ -23,6 +23,7 @@ from arena.server.trails import directed_fitness
 from firmware.brains.base import NO_SENSORS, Brain
 from firmware.brains.cpg import CPGBrain
 from firmware.brains.cppn import CPPN, cpg_from_cppn
+from firmware.learning.fitness import ONLINE_LOCOMOTION
 from firmware.learning.hyperneat import HyperNEAT
 from genome.body import Body
 from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
@@ -154,7 +155,9 @@ def speed_fitness(trajectory: Trajectory) -> float | None:
 
 def online_fitness(trajectory: Trajectory) -> float | None:
     """Eq. 3.1: f = v + 5 s over the whole trial."""
-    return trajectory.path_m + 5.0 * trajectory.distance_m if trajectory.ok else None
+    if not trajectory.ok:
+        return None
+    return ONLINE_LOCOMOTION.score(trajectory.path_m, trajectory.distance_m)
 
 
 def directed(target_rad: float) -> Fitness:

@@ -13,7 +13,7 @@ import numpy as np
 
 from sim.study.directed import SIZE_GROUPS, target_label, task_id
 from sim.study.plotting import markdown_table, new_figure, p_text, save
-from sim.study.stats import kruskal_wallis
+from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
 
 SHAPES = ("spider", "gecko", "baby")
@@ -32,11 +32,8 @@ TRAJECTORIES_SHOWN = 3  # Figure 6.5: the best three trajectories per robot and 
 
 
 def _mean_sd(values: Sequence[float]) -> tuple[float, float]:
-    array = np.asarray([v for v in values if not math.isnan(v)], dtype=np.float64)
-    if array.size == 0:
-        return math.nan, math.nan
-    sd = float(np.std(array, ddof=1)) if array.size > 1 else 0.0
-    return float(np.mean(array)), sd
+    """Mean and sd of the values that are not NaN."""
+    return mean_sd([v for v in values if not math.isnan(v)])
 
 
 def _cell(values: Sequence[float], digits: int) -> str:

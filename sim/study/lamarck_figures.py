@@ -24,14 +24,6 @@ def figure(rows: int, columns: int, width: float, height: float, share: bool = F
     return fig, axes
 
 
-def mean_sd(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and sample standard deviation (0 for one value; NaN for none)."""
-    array = np.asarray(values, dtype=np.float64)
-    if array.size == 0:
-        return math.nan, math.nan
-    return float(np.mean(array)), float(np.std(array, ddof=1)) if array.size > 1 else 0.0
-
-
 def ci95(values: Sequence[float]) -> float:
     """Half-width of the 95 % confidence interval of the mean (t distribution)."""
     array = np.asarray(values, dtype=np.float64)

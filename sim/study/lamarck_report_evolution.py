@@ -18,13 +18,12 @@ from sim.study.lamarck_figures import (
     ci95,
     density,
     figure,
-    mean_sd,
     number,
     p_cell,
     scatter_with_fit,
 )
 from sim.study.plotting import markdown_table, save
-from sim.study.stats import mann_kendall, rank_sum, spearman
+from sim.study.stats import mann_kendall, mean_sd, rank_sum, spearman
 from sim.study.tasks import TaskResult
 
 Runs = dict[tuple[str, int], list[EvolutionRun]]  # (regime, budget) -> lineages

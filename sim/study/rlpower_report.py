@@ -9,16 +9,10 @@ import numpy as np
 
 from sim.study import thesis_numbers as thesis
 from sim.study.plotting import markdown_table, new_figure, p_text, save
-from sim.study.stats import dunn_test, kruskal_wallis
+from sim.study.stats import dunn_test, kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
 
 SHAPES = (("spider", "spider"), ("gecko", "gecko"), ("snake", "snake"), ("baby", "baby"))
-
-
-def _mean_std(values: list[float]) -> tuple[float, float]:
-    array = np.asarray(values, dtype=np.float64)
-    std = float(np.std(array, ddof=1)) if array.size > 1 else 0.0
-    return float(np.mean(array)), std
 
 
 def _curves(
@@ -115,7 +109,7 @@ def write_rlpower_report(
     rows = []
     for robot in robots:
         row = [robot]
-        means = {a: _mean_std(best[(robot, a)]) for a in algorithms}
+        means = {a: mean_sd(best[(robot, a)]) for a in algorithms}
         top = max(means, key=lambda a: means[a][0])
         for a in algorithms:
             cell = f"{means[a][0]:.2f} ({means[a][1]:.2f})"

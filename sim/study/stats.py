@@ -20,6 +20,14 @@ from scipy import stats
 CORRECTIONS = ("bonferroni", "holm", "none")
 
 
+def mean_sd(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (0 for one value; NaN for none)."""
+    array = np.asarray(values, dtype=np.float64)
+    if array.size == 0:
+        return math.nan, math.nan
+    return float(np.mean(array)), float(np.std(array, ddof=1)) if array.size > 1 else 0.0
+
+
 @dataclass(frozen=True)
 class KruskalResult:
     """The H statistic and its p value."""
