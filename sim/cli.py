@@ -34,6 +34,7 @@ ERRORS = (
     OSError,
 )
 VIDEO_FPS = 25.0
+VIDEO_PROGRESS_S = 1.0  # a progress line per this much filmed simulation
 
 
 def _positive(text: str) -> float:
@@ -103,9 +104,17 @@ def cmd_run(args: argparse.Namespace) -> int:
         start = driven.robot.fix(0.0)
         every = max(1, round(world.settings.control_hz / VIDEO_FPS))
 
+        progress_every = round(VIDEO_PROGRESS_S * world.settings.control_hz)
+
         def film(w: World) -> None:
             if video is not None and w.ticks % every == 0:
                 video.add(chase_frame(w, driven.robot))
+            if video is not None and w.ticks % progress_every == 0:
+                print(
+                    f"video: {w.time:.0f} of {args.seconds:g} simulated s filmed",
+                    file=sys.stderr,
+                    flush=True,
+                )
 
         if video is not None:
             video.add(chase_frame(world, driven.robot))
@@ -328,35 +337,60 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m sim`."""
     parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    from sim.life_cli import register as register_life
+
+    register_life(sub)  # the main job first
 
     run = sub.add_parser("run", help="walk a robot with a brain")
     run.add_argument("genome", help="genome file or zoo name (e.g. spider9)")
-    run.add_argument("--brain", choices=BRAIN_KINDS, default="sine")
-    run.add_argument("--seconds", type=_positive, default=10.0)
+    run.add_argument(
+        "--brain",
+        choices=BRAIN_KINDS,
+        default="sine",
+        help="sine (a travelling wave, default), spline (random control points), cpg (random)",
+    )
+    run.add_argument(
+        "--seconds", type=_positive, default=10.0, help="simulated seconds (default 10)"
+    )
     run.add_argument("--video", help="write a video of the gait (.mp4 or .gif)")
     run.add_argument("--direct", action="store_true", help="brain straight to the joints")
     run.add_argument("--arena", action="store_true", help="the thesis arena, not a plane")
-    run.add_argument("--seed", type=int, default=0)
-    run.add_argument("--marker", type=int, default=1)
-    run.add_argument("--json", action="store_true")
+    run.add_argument("--seed", type=int, default=0, help="seed of a random brain (default 0)")
+    run.add_argument("--marker", type=int, default=1, help="the robot's marker id (default 1)")
+    run.add_argument("--json", action="store_true", help="one JSON object instead of a line")
     add_twin_options(run)
     run.set_defaults(func=cmd_run)
 
     learn = sub.add_parser("learn", help="onboard RL PoWER in the twin")
-    learn.add_argument("genome")
-    learn.add_argument("--algorithm", choices=ALGORITHMS, default="D")
-    learn.add_argument("--evaluations", type=_count, default=30)
-    learn.add_argument("--eval-seconds", type=_positive, default=30.0)
-    learn.add_argument("--seed", type=int, default=0)
-    learn.add_argument("--arena", action="store_true")
-    learn.add_argument("--json", action="store_true")
+    learn.add_argument("genome", help="genome file or zoo name")
+    learn.add_argument(
+        "--algorithm", choices=ALGORITHMS, default="D", help="RL PoWER variant (default D)"
+    )
+    learn.add_argument(
+        "--evaluations", type=_count, default=30, help="evaluation windows (default 30)"
+    )
+    learn.add_argument(
+        "--eval-seconds", type=_positive, default=30.0, help="seconds per window (default 30)"
+    )
+    learn.add_argument("--seed", type=int, default=0, help="the learner's seed (default 0)")
+    learn.add_argument("--arena", action="store_true", help="the thesis arena, not a plane")
+    learn.add_argument(
+        "--json", action="store_true", help="one JSON line per evaluation (with plausibility)"
+    )
     add_twin_options(learn)
     learn.set_defaults(func=cmd_learn)
 
     bench = sub.add_parser("bench", help="real-time factors")
-    bench.add_argument("--seconds", type=_positive, default=30.0)
-    bench.add_argument("--crowd-seconds", type=_positive, default=10.0)
-    bench.add_argument("--json", action="store_true")
+    bench.add_argument(
+        "--seconds", type=_positive, default=30.0, help="simulated s per single run (default 30)"
+    )
+    bench.add_argument(
+        "--crowd-seconds",
+        type=_positive,
+        default=10.0,
+        help="simulated s of the 30-robot world (default 10)",
+    )
+    bench.add_argument("--json", action="store_true", help="one JSON object")
     add_twin_options(bench, gait=False)
     bench.set_defaults(func=cmd_bench)
 
@@ -366,17 +400,21 @@ def build_parser() -> argparse.ArgumentParser:
     servo.set_defaults(func=cmd_servo_test)
 
     urdf = sub.add_parser("urdf", help="export a URDF")
-    urdf.add_argument("genome")
-    urdf.add_argument("-o", "--output", required=True)
+    urdf.add_argument("genome", help="genome file or zoo name")
+    urdf.add_argument("-o", "--output", required=True, help="URDF file to write")
     urdf.set_defaults(func=cmd_urdf)
 
     stability = sub.add_parser("stability", help="random bodies must not blow up")
-    stability.add_argument("--bodies", type=int, default=1000)
-    stability.add_argument("--seconds", type=_positive, default=30.0)
-    stability.add_argument("--first-seed", type=int, default=0)
-    stability.add_argument("--workers", type=_count, default=1)
-    stability.add_argument("--no-zoo", action="store_true")
-    stability.add_argument("--json", action="store_true")
+    stability.add_argument("--bodies", type=int, default=1000, help="random bodies (default 1000)")
+    stability.add_argument(
+        "--seconds", type=_positive, default=30.0, help="simulated s per body (default 30)"
+    )
+    stability.add_argument(
+        "--first-seed", type=int, default=0, help="seed of the first random body (default 0)"
+    )
+    stability.add_argument("--workers", type=_count, default=1, help="processes (default 1)")
+    stability.add_argument("--no-zoo", action="store_true", help="skip the zoo robots")
+    stability.add_argument("--json", action="store_true", help="one JSON object")
     add_twin_options(stability, gait=False)
     stability.set_defaults(func=cmd_stability)
 
@@ -397,17 +435,18 @@ def build_parser() -> argparse.ArgumentParser:
     fidelity.add_argument("--workers", type=_count, help="worker processes (default: all cores)")
     fidelity.set_defaults(func=cmd_fidelity)
 
-    from sim.life_cli import register as register_life
-
-    register_life(sub)
-
     from sim.study.backends import BACKENDS
     from sim.study.studies import STUDY_NAMES
 
     study = sub.add_parser("study", help="run a thesis study (config files in sim/study/configs)")
-    study.add_argument("name", choices=STUDY_NAMES)
+    study.add_argument("name", choices=STUDY_NAMES, help="the study (thesis chapter)")
     study.add_argument("--scale", default="ci", help="a scale of the config file (ci, paper, ...)")
-    study.add_argument("--backend", choices=BACKENDS, default="local")
+    study.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="local",
+        help="local (a process pool, default) or ray (a cluster)",
+    )
     study.add_argument("--address", help="Ray cluster address (ray backend)")
     study.add_argument("--out", help="results folder (default study-out/NAME-SCALE)")
     study.add_argument("--workers", type=_count, help="worker processes (default: all cores)")

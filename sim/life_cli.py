@@ -32,7 +32,7 @@ def register(sub: Any) -> None:
     """Add the `life` command to sim's subparsers."""
     life = sub.add_parser(
         "life",
-        help="the whole Triangle of Life in the twin: learn, mate, build and birth a child",
+        help="the main job: the whole Triangle of Life in the twin (learn, mate, build, birth)",
         description="Two robots (Listings 5.1/5.2) learn to walk to the LEDs with their real "
         "firmware, mate through the real arena server, and the child is built and born.",
     )

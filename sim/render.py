@@ -3,10 +3,11 @@
 Overhead frames: PyBullet's TINY_RENDERER (no GPU, works headless) draws the scene from a
 pinhole camera 2.5 m above the floor looking straight down (image x along floor +x, image
 y along floor -y, like arena/vision's synthetic camera); the renderer cannot texture a box
-with a marker, so each robot's marker (DICT_4X4_50, its `marker` id, 70 mm black square on a
-95 mm white border, top edge towards the core's +x, i.e. the Fix heading) is then pasted at
-the projected corners of its core's lid with OpenCV's warpPerspective. The pinhole model
-is returned with the frame, so a tracker can be calibrated exactly.
+with a marker, so each robot's marker (DICT_4X4_50, its `marker` id, 70 mm black square on
+80 mm white paper: hardware.cad.dims's MARKER_SIDE and MARKER_PAPER; top edge towards the
+core's +x, i.e. the Fix heading) is then pasted at the projected corners of its core's lid
+with OpenCV's warpPerspective. The pinhole model is returned with the frame, so a tracker
+can be calibrated exactly.
 """
 
 from __future__ import annotations
@@ -21,12 +22,13 @@ from numpy.typing import NDArray
 
 from arena.vision.calibration import Calibration, FloorFrame
 from arena.vision.markers import DEFAULT_DICTIONARY, marker_dictionary, marker_modules
+from hardware.cad.dims import MARKER_PAPER, MARKER_SIDE, MM_PER_M
 from sim.robot import SimRobot
 from sim.world import ARENA_SIZE_M, World
 
 CAMERA_HEIGHT_M = 2.5
-MARKER_SIZE_M = 0.07
-MARKER_BORDER_M = 0.095
+MARKER_SIZE_M = MARKER_SIDE / MM_PER_M  # the printed lid marker (hardware.cad.dims)
+MARKER_BORDER_M = MARKER_PAPER / MM_PER_M
 NEAR_M, FAR_M = 0.1, 10.0
 
 Image = NDArray[np.uint8]

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from arena.vision.board import BoardSpec
 from arena.vision.markers import marker_dictionary, marker_modules, square_corners
+from hardware.cad.dims import MARKER_SIDE, MM_PER_M
 
 ARENA_SIZE = (3.0, 2.2)
 CAMERA_HEIGHT = 2.5
@@ -81,7 +82,7 @@ class MarkerPose:
     y: float
     heading: float
     height: float = 0.0
-    size: float = 0.07
+    size: float = MARKER_SIDE / MM_PER_M
 
     def corners(self, border_modules: float = 0.0, modules: int = 6) -> NDArray[np.float64]:
         """World corners in OpenCV order (top-left first), `border_modules` of white around."""
@@ -131,7 +132,7 @@ def random_robot_poses(
     count: int,
     ids: Sequence[int] = tuple(range(10)),
     height: float = 0.055,
-    size: float = 0.07,
+    size: float = MARKER_SIDE / MM_PER_M,
     spacing: float = 0.2,
     margin: float = 0.1,
     keep_out: Sequence[MarkerPose] = (),

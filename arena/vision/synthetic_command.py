@@ -21,12 +21,12 @@ import numpy as np
 
 from arena.vision.board import BoardSpec
 from arena.vision.synthetic import FrameRenderer, MarkerPose, default_references, render_board_views
+from arena.vision.tracker import CORE_HEIGHT, ROBOT_MARKER_SIZE
 
 DEFAULT_FRAMES = 150
 DEFAULT_ROBOTS = 2
 ROBOT_SPEED_M_S = 0.1  # a brisk robot, so 5 s of frames show a path
 FRAME_HZ = 30.0  # what `arena serve --camera FOLDER` stamps frames with (the folder source)
-CORE_HEIGHT_M = 0.055  # a marker on a core's lid
 
 
 def register(subparsers: Any) -> None:
@@ -54,7 +54,7 @@ def robot_path(index: int, frame: int) -> MarkerPose:
     radius = 0.4
     angle = ROBOT_SPEED_M_S * frame / FRAME_HZ / radius + index
     x, y = centre_x + radius * math.cos(angle), centre_y + radius * math.sin(angle)
-    return MarkerPose(index + 1, x, y, angle + math.pi / 2, CORE_HEIGHT_M, 0.07)
+    return MarkerPose(index + 1, x, y, angle + math.pi / 2, CORE_HEIGHT, ROBOT_MARKER_SIZE)
 
 
 def run_synthetic(args: argparse.Namespace) -> int:

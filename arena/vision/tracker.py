@@ -13,9 +13,11 @@ from arena.vision.locator import FloorLocator, FloorPose, expected_marker_px
 from arena.vision.pose_filter import FilterSettings, PoseFilter
 from arena.vision.sources import CaptureSettings, Frame, FrameSource, open_source
 from genome.parts import PartType, spec
+from hardware.cad.dims import MARKER_SIDE, MM_PER_M
 
 CORE_HEIGHT = spec(PartType.CORE).size[2]  # the marker sits on the core's lid
-ROBOT_MARKER_SIZE = 0.07  # black square; with its white border it fills the 100 mm lid
+# The printed lid marker's black square (m); hardware.cad.dims holds the one number.
+ROBOT_MARKER_SIZE = MARKER_SIDE / MM_PER_M
 
 
 class TrackingError(ValueError):

@@ -67,9 +67,11 @@ def test_run_writes_a_video(
         ["run", "snake5", "--brain", "spline", "--seconds", "1", "--video", str(video), "--json"]
     )
     assert status == 0
-    result = json.loads(capsys.readouterr().out.splitlines()[-1])
+    captured = capsys.readouterr()
+    result = json.loads(captured.out.splitlines()[-1])
     assert result["firmware"] is True and result["upright"] is True
     assert video.stat().st_size > 1000
+    assert "video: 1 of 1 simulated s filmed" in captured.err  # progress while filming
     if suffix == ".gif":
         from PIL import Image
 
@@ -113,3 +115,35 @@ def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert f"{bad}:2:" in capsys.readouterr().err
     assert main(["run", "spider9", "--video", str(tmp_path / "v.avi"), "--seconds", "1"]) == 1
     assert "video must end in" in capsys.readouterr().err
+
+
+def test_commands_do_not_print_pybullet_s_banner() -> None:
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "sim", "servo-test", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert "pybullet build time" not in done.stdout + done.stderr
+    json.loads(done.stdout)  # stdout is the JSON object alone
+
+
+def test_every_option_of_every_command_has_help() -> None:
+    import argparse
+
+    from sim.cli import build_parser
+
+    parser = build_parser()
+    group = parser._subparsers._group_actions[0]  # type: ignore[union-attr]
+    commands: dict[str, argparse.ArgumentParser] = dict(group.choices)  # type: ignore[arg-type]
+    assert next(iter(commands)) == "life"  # the main job first in `sim --help`
+    missing = [
+        f"{name} {action.option_strings or action.dest}"
+        for name, sub in commands.items()
+        for action in sub._actions
+        if action.help is None and not isinstance(action, argparse._HelpAction)
+    ]
+    assert missing == []
