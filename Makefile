@@ -9,7 +9,7 @@ EXTRAS := robot,yaml,arena,production,sim,dev,cluster
 CHROMIUM := /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo demo-fast genome-demo studies-ci test test-stress lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
+.PHONY: demo demo-fast docs-check docs-update genome-demo studies-ci test test-stress lint typecheck pytest bench venv clean hardware hardware-generate kicad9 kicad-install
 
 $(STAMP): pyproject.toml constraints.txt Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -61,10 +61,16 @@ test-stress: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
 
 # The life cycle in the twin (python -m sim life), see README.md: overhead camera frames
 # through the arena's ArUco pipeline, seed 2, the parents starting about 1 m from the LEDs
-# (on the calibrated twin a far start makes no child within the hour yet; a child after
-# 942 simulated s, ~3 min).
+# (on the calibrated twin a far start makes no child within the hour yet). README.md quotes
+# its figures: `make docs-check` re-runs it and compares, `make docs-update` rewrites them.
 demo: $(STAMP)
 	$(PY) -m sim life --seed 2 --start near --out demo-out
+
+docs-check: $(STAMP)
+	$(PY) -m sim.demo_figures --check
+
+docs-update: $(STAMP)
+	$(PY) -m sim.demo_figures --write
 
 # The same life with ground-truth tracking instead of the camera (faster; other learning paths).
 demo-fast: $(STAMP)

@@ -149,6 +149,8 @@ def summary_json(run: LifeRun, plot: Path | None) -> dict[str, Any]:
         "colour_sources": h.get("sources"),
         "operations": child.get("operations"),
         "child_moved_m": moved,
+        "child_born_s": None if child_robot is None else round(child_robot.born_s, 2),
+        "child_lived_s": None if child_robot is None else round(run.sim_s - child_robot.born_s, 2),
         "child_path_m": None
         if child_robot is None
         else round(sum(p.path_m for p in child_robot.evaluations), 4),
