@@ -19,7 +19,7 @@ from typing import Any
 
 from genome.body import Body, Part
 from genome.colours import normalise_colour
-from genome.formats.common import GenomeFileError, ParsedGenome
+from genome.formats.common import MAX_NUMBER_CHARS, GenomeFileError, ParsedGenome, shown
 from genome.genome import Genome, Lineage, RoboGenBrain
 from genome.parts import PartType, spec
 
@@ -402,10 +402,35 @@ class _Reader:
         return tuple(values)
 
 
+class _LongNumberError(ValueError):
+    """A JSON number longer than MAX_NUMBER_CHARS (raised before it is converted)."""
+
+    def __init__(self, token: str) -> None:
+        super().__init__(token)
+        self.token = token
+
+
+def _number_parser(convert: Callable[[str], Any]) -> Callable[[str], Any]:
+    def parse(token: str) -> Any:
+        if len(token) > MAX_NUMBER_CHARS:
+            raise _LongNumberError(token)
+        return convert(token)
+
+    return parse
+
+
 def parse_json(text: str, source: str = "<string>") -> ParsedGenome:
     """Read a canonical JSON genome; every problem is a GenomeFileError at FILE:LINE."""
     try:
-        data = json.loads(text, object_pairs_hook=_pairs_hook(text, source))
+        data = json.loads(
+            text,
+            object_pairs_hook=_pairs_hook(text, source),
+            parse_int=_number_parser(int),
+            parse_float=_number_parser(float),
+        )
+    except _LongNumberError as e:
+        line = text.count("\n", 0, max(text.find(e.token), 0)) + 1
+        raise GenomeFileError(source, line, f"{shown(e.token)} is too long for a number") from None
     except json.JSONDecodeError as e:
         raise GenomeFileError(source, e.lineno, f"not valid JSON: {e.msg}") from None
     except RecursionError:

@@ -7,6 +7,15 @@ from dataclasses import dataclass, field
 
 from genome.genome import Genome
 
+# No number in a genome needs more characters than this; longer ones are refused before any
+# conversion (Python refuses ints of more than 4300 digits with a bare ValueError).
+MAX_NUMBER_CHARS = 64
+
+
+def shown(token: str, limit: int = 24) -> str:
+    """A token as quoted in an error message, cut short when long."""
+    return repr(token) if len(token) <= limit else repr(token[:limit] + "...")
+
 
 class GenomeFileError(ValueError):
     """A genome file is malformed or describes an invalid robot; str() is 'FILE:LINE: what'."""

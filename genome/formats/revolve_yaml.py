@@ -35,11 +35,47 @@ from genome.formats.canonical_json import (
     robogen_brain_from_data,
     robogen_brain_to_data,
 )
-from genome.formats.common import GenomeFileError, ParsedGenome
+from genome.formats.common import MAX_NUMBER_CHARS, GenomeFileError, ParsedGenome, shown
 from genome.genome import Genome, Lineage
 from genome.parts import PartType, default_params, spec
 
 _T = TypeVar("_T")
+
+
+class _GenomeLoader(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases (a few KB of nested aliases expand to billions of
+    nodes) and without numbers too long to convert."""
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()  # type: ignore[no-untyped-call]
+            raise yaml.composer.ComposerError(
+                None,
+                None,
+                f"aliases (*{event.anchor}) are not allowed in a genome",
+                event.start_mark,
+            )
+        node: Node | None = super().compose_node(parent, index)
+        return node
+
+    def construct_yaml_int(self, node: ScalarNode) -> int:
+        if len(node.value) > MAX_NUMBER_CHARS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"{shown(node.value)} is too long for a number", node.start_mark
+            )
+        value: int = super().construct_yaml_int(node)
+        return value
+
+
+_GenomeLoader.add_constructor("tag:yaml.org,2002:int", _GenomeLoader.construct_yaml_int)
+
+
+class _GenomeDumper(yaml.SafeDumper):
+    """PyYAML's safe dumper writing shared objects out in full (the loader refuses aliases)."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
 
 _REVOLVE_TYPES: dict[str, PartType] = {
     "Core": PartType.CORE,
@@ -89,7 +125,7 @@ class _Reader:
         self.text = text
         self.source = source
         self.line_of: dict[str, int] = {}
-        self.loader: yaml.SafeLoader | None = None
+        self.loader: _GenomeLoader | None = None
 
     def error(self, node: Node | None, message: str) -> GenomeFileError:
         line = node.start_mark.line + 1 if node is not None else 1
@@ -97,7 +133,7 @@ class _Reader:
 
     def compose(self) -> Node:
         try:
-            self.loader = yaml.SafeLoader(self.text)
+            self.loader = _GenomeLoader(self.text)
             try:
                 root = self.loader.get_single_node()
             finally:
@@ -383,6 +419,12 @@ def write_revolve_yaml(genome: Genome) -> str:
         doc["tol"] = tol
     # ASCII output with escapes: PyYAML's unicode mode writes NEL/LS/PS inside quoted scalars
     # as line breaks, which read back as spaces.
-    return yaml.safe_dump(
-        doc, sort_keys=False, default_flow_style=False, allow_unicode=False, explicit_start=True
+    text: str = yaml.dump(
+        doc,
+        Dumper=_GenomeDumper,
+        sort_keys=False,
+        default_flow_style=False,
+        allow_unicode=False,
+        explicit_start=True,
     )
+    return text

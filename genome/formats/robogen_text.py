@@ -36,7 +36,7 @@ import numpy as np
 
 from genome.body import Body, Part
 from genome.colours import normalise_colour
-from genome.formats.common import GenomeFileError, ParsedGenome
+from genome.formats.common import MAX_NUMBER_CHARS, GenomeFileError, ParsedGenome, shown
 from genome.genome import Genome, RoboGenBrain
 from genome.parts import UNSUPPORTED_ROBOGEN, PartType, part_type_from_name, spec
 
@@ -52,7 +52,7 @@ NEURON_TYPES: dict[str, str] = {
     "oscillator": "Oscillator",
 }
 
-_INT = re.compile(r"[0-9]+")
+_INT = re.compile(r"[0-9]{1,9}")
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 
@@ -86,6 +86,8 @@ def _is_number(token: str) -> bool:
 
 def _number(token: str, what: str, source: str, line: int) -> float:
     """A finite decimal number, or a GenomeFileError naming the field."""
+    if len(token) > MAX_NUMBER_CHARS:
+        raise _error(source, line, f"{what} {shown(token)} is too long for a number")
     if _NON_FINITE.fullmatch(token):
         raise _error(source, line, f"{what} {token!r} is not a finite number")
     if not _NUMBER.fullmatch(token):
@@ -98,7 +100,7 @@ def _number(token: str, what: str, source: str, line: int) -> float:
 
 def _integer(token: str, what: str, source: str, line: int) -> int:
     if not _INT.fullmatch(token):
-        raise _error(source, line, f"{what} {token!r} is not a whole number")
+        raise _error(source, line, f"{what} {shown(token)} is not a whole number below 10^9")
     return int(token)
 
 
@@ -169,7 +171,7 @@ def _part_line(
         raise _error(source, number, message) from None
     part_id = tokens[2]
     if not _INT.fullmatch(tokens[3]) or int(tokens[3]) > 3:
-        raise _error(source, number, f"orientation {tokens[3]!r} is not 0, 1, 2 or 3")
+        raise _error(source, number, f"orientation {shown(tokens[3])} is not 0, 1, 2 or 3")
     orientation = int(tokens[3])
     extra = tokens[4:]
     colour: str | None = None

@@ -236,12 +236,13 @@ def test_errors_name_the_line(text: str, line: int, words: str) -> None:
     assert str(err).startswith(f"t.yaml:{line}: ")
 
 
-def test_recursive_alias_is_an_error_not_a_hang() -> None:
+def test_aliases_are_refused_at_their_line() -> None:
     text = "body: &a\n  id: C\n  type: Core\n  children:\n    1: *a\n"
-    assert "duplicate part id" in error_of(text).message
+    err = error_of(text)
+    assert err.line == 5 and "aliases (*a) are not allowed" in err.message
     brain = "body:\n  id: C\n  type: Core\nbrain: &b\n  self: *b\n"
     err = error_of(brain)
-    assert err.line == 4 and "recursive" in err.message
+    assert err.line == 5 and "aliases (*b) are not allowed" in err.message
 
 
 def test_writer_refuses_what_revolve_cannot_hold() -> None:
