@@ -7,8 +7,10 @@ API (DESIGN.md "Arena HTTP API"), JSON over HTTP:
 (the arena's `displacement`, `path`, `duration` (no unit suffix) are accepted too; a body
 with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no fitness.)
 When the robot has an arena key, every request carries it in the `X-Arena-Key` header.
-Every request has a timeout and a bounded number of retries with a doubling backoff; a
-client never raises for network trouble, it answers None / False and says why in `last_error`.
+Every request has a timeout (name resolution included) and a bounded number of retries with a
+doubling backoff; a client never raises for network trouble, it answers None / False and says
+why in `last_error`. A measurement no walking robot could make is not a fitness
+(`implausibility`); the arena applies the same speed limit to its own reports.
 """
 
 from __future__ import annotations
@@ -17,10 +19,13 @@ import json
 import math
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
+
+from firmware.name_resolution import BoundedResolver, is_address
 
 # The arena server's HTTP port: `arena serve`'s default and the robots' default tracking URL
 # (one number, defined here because the robot's firmware cannot import the arena).
@@ -29,6 +34,10 @@ DEFAULT_ARENA_URL = f"http://arena.local:{ARENA_HTTP_PORT}"
 
 ARENA_KEY_HEADER = "X-Arena-Key"
 RETRY_BACKOFF_S = 0.2
+# A window moving faster than this was not walked: 9 g servos move a modular robot a few cm/s
+# (Table 4.3: at most 6 cm/s), so it is a tracking jump or a broken arena. The arena's own
+# window reports use the same limit.
+MAX_PLAUSIBLE_SPEED_M_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -38,6 +47,24 @@ class WindowMeasurement:
     displacement_m: float
     path_length_m: float
     duration_s: float
+
+
+def implausibility(measurement: WindowMeasurement) -> str | None:
+    """Why no walking robot makes this measurement, or None when one could."""
+    duration = measurement.duration_s
+    if not duration > 0.0:
+        return f"a window of {duration:g} s"
+    for what, metres in (
+        ("displacement", measurement.displacement_m),
+        ("path", measurement.path_length_m),
+    ):
+        speed = metres / duration
+        if not speed <= MAX_PLAUSIBLE_SPEED_M_S:
+            return (
+                f"{what} {metres:.3g} m in {duration:.3g} s is {speed:.3g} m/s "
+                f"(> {MAX_PLAUSIBLE_SPEED_M_S:g} m/s): not a walking robot"
+            )
+    return None
 
 
 def _number(body: Mapping[str, Any], names: tuple[str, ...]) -> float | None:
@@ -72,6 +99,7 @@ class TrackingClient:
         timeout_s: float = 2.0,
         retries: int = 3,
         sleep: Callable[[float], None] = time.sleep,
+        resolver: BoundedResolver | None = None,
     ) -> None:
         self.base = url.rstrip("/")
         self.marker_id = marker_id
@@ -79,12 +107,26 @@ class TrackingClient:
         self.timeout_s = timeout_s
         self.retries = retries
         self._sleep = sleep
+        self._resolver = resolver if resolver is not None else BoundedResolver(timeout_s)
         self.last_error: str | None = None
 
     def _url(self, action: str) -> str:
         if action.startswith("/"):
             return f"{self.base}{action}"
         return f"{self.base}/api/tracking/{self.marker_id}/{action}"
+
+    def _resolved(self, url: str) -> tuple[str, str | None]:
+        """The URL with its host name replaced by an address resolved in bounded time, and
+        the Host header that keeps the name (None when the URL has an address already)."""
+        parts = urllib.parse.urlsplit(url)
+        host = parts.hostname
+        if host is None or is_address(host):
+            return url, None
+        address = self._resolver.resolve(host, parts.port or 80)
+        netloc = f"[{address}]" if ":" in address else address
+        if parts.port is not None:
+            netloc += f":{parts.port}"
+        return urllib.parse.urlunsplit(parts._replace(netloc=netloc)), parts.netloc
 
     def _request(
         self, method: str, action: str, body: dict[str, Any] | None = None
@@ -100,10 +142,14 @@ class TrackingClient:
             headers["Content-Type"] = "application/json"
         wait = RETRY_BACKOFF_S
         for attempt in range(self.retries + 1):
-            request = urllib.request.Request(
-                self._url(action), data=data, headers=headers, method=method
-            )
             try:
+                url, host = self._resolved(self._url(action))
+                request = urllib.request.Request(
+                    url,
+                    data=data,
+                    headers=headers | ({"Host": host} if host else {}),
+                    method=method,
+                )
                 with urllib.request.urlopen(request, timeout=self.timeout_s) as response:
                     status, raw = response.status, response.read()
             except urllib.error.HTTPError as error:

@@ -18,6 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from arena.fix import Fix
+from firmware.tracking import MAX_PLAUSIBLE_SPEED_M_S  # the robots' limit, shared
 
 DIRECTED_EPSILON = 1e-9  # the "infinitesimal constant" of eq. 6.5
 DIRECTED_PENALTY_FACTOR = 0.01  # fp of eq. 6.3, as in the thesis experiments
@@ -53,11 +54,6 @@ class Sample:
     y: float
     heading: float
     path: float
-
-
-# A window moving faster than this was not walked: 9 g servos move a modular robot a few cm/s
-# (Table 4.3: at most 6 cm/s), so it is a tracking jump (a marker swap, late fixes).
-MAX_PLAUSIBLE_SPEED_M_S = 1.0
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ the first half, at least 0).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,7 @@ from firmware.learning.fitness import FitnessWeights, light_gain
 from firmware.life import LifeMachine, LifeSettings, LifeState
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
-from firmware.tracking import WindowMeasurement
+from firmware.tracking import WindowMeasurement, implausibility
 
 # A window whose tracked duration is shorter than this fraction of the evaluation time was
 # not (all) ours: the tracker restarted, lost the marker, or missed the start request.
@@ -180,11 +181,15 @@ class RobotCore:
         wanted = MIN_TRACKED_FRACTION * self.config.evaluation_time_s
         if measurement.duration_s < wanted:
             return None, f"tracked for {measurement.duration_s:.2f} s only (< {wanted:.2f} s)"
+        problem = implausibility(measurement)
+        if problem is not None:
+            return None, problem
         term = gain if self.weights.light_term == "gain" else light_mean
         light = min(max(term or 0.0, 0.0), 1.0)
-        return self.weights.score(
-            measurement.path_length_m, measurement.displacement_m, light
-        ), "ok"
+        fitness = self.weights.score(measurement.path_length_m, measurement.displacement_m, light)
+        if not math.isfinite(fitness):
+            return None, f"fitness {fitness} is not a number the learner can rank"
+        return fitness, "ok"
 
     def complete(
         self, index: int, measurement: WindowMeasurement | None, light_mean: float | None

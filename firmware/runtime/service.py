@@ -2,22 +2,23 @@
 
 Per tick (in the real-time loop): read the sensors, hand any finished window measurement to
 the core (which tells the learner and switches policy), tick the core, command the servos,
-show the LED, beat the heartbeat. Network requests and checkpoint writes happen in order on a
-worker thread, so a slow arena or SD card never stalls a tick. SIGTERM/SIGINT end the loop at
-the next tick; the servos are then relaxed on every way out (a Python error included).
+show the LED, beat the heartbeat. Network requests and checkpoint writes happen on worker
+threads of their own (firmware.runtime.background), so a slow arena or SD card never stalls a
+tick and a hanging arena never holds a checkpoint back. SIGTERM/SIGINT end the loop at the
+next tick; the servos are then relaxed on every way out (a Python error included), pending
+checkpoints are written and the network gets NETWORK_STOP_WAIT_S, well inside the unit's
+TimeoutStopSec (10 s).
 """
 
 from __future__ import annotations
 
 import logging
 import os
-import queue
 import signal
 import subprocess
 import sys
-import threading
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 from typing import IO
@@ -26,14 +27,19 @@ from firmware.config import RobotConfig
 from firmware.learning.base import Learner
 from firmware.life import LifeState
 from firmware.mating.agent import MatingAgent, Snapshot, load_own_genome
-from firmware.runtime.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
-from firmware.runtime.core import RobotCore, WindowEnd
+from firmware.runtime.background import Job, TrackingWorker
+from firmware.runtime.checkpoint import load_checkpoint
+from firmware.runtime.core import RobotCore
 from firmware.runtime.hardware import RobotHardware, open_hardware
 from firmware.runtime.heartbeat import HeartbeatWriter
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import log_event
 from firmware.runtime.runner import RealTimeRunner
-from firmware.tracking import TrackingClient, WindowMeasurement
+from firmware.tracking import TrackingClient
+
+# What a request in flight gets at shutdown: with the servo ramp-down and the watchdog's 2 s
+# this stays inside tol-firmware.service's TimeoutStopSec (10 s).
+NETWORK_STOP_WAIT_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -72,87 +78,6 @@ class RunOptions:
     faults: Sequence[BusFault] = ()
     watchdog: bool = True
     config_path: Path | None = None
-
-
-@dataclass
-class _Job:
-    kind: str  # "start", "fetch", "save", "state"
-    index: int = 0
-    state: str = ""
-    window: WindowEnd | None = None
-    checkpoint: Checkpoint | None = None
-
-
-@dataclass
-class _Result:
-    window: WindowEnd
-    measurement: WindowMeasurement | None
-    error: str | None
-
-
-@dataclass
-class TrackingWorker:
-    """Runs tracking requests and checkpoint writes in order, off the tick thread."""
-
-    client: TrackingClient | None
-    checkpoint_path: Path
-    logger: logging.Logger
-    jobs: queue.Queue[_Job | None] = field(default_factory=queue.Queue)
-    results: queue.Queue[_Result] = field(default_factory=queue.Queue)
-
-    def __post_init__(self) -> None:
-        self._thread = threading.Thread(target=self._work, name="tracking", daemon=True)
-        self._thread.start()
-
-    def _work(self) -> None:
-        while True:
-            job = self.jobs.get()
-            if job is None:
-                return
-            try:
-                self._do(job)
-            except Exception as error:  # the worker must outlive any single failure
-                log_event(
-                    self.logger, "worker_error", logging.ERROR, job=job.kind, error=str(error)
-                )
-
-    def _do(self, job: _Job) -> None:
-        if job.kind == "save" and job.checkpoint is not None:
-            save_checkpoint(self.checkpoint_path, job.checkpoint)
-            log_event(
-                self.logger,
-                "checkpoint_saved",
-                evaluations=job.checkpoint.evaluations,
-                path=str(self.checkpoint_path),
-            )
-        elif job.kind == "start" and self.client is not None:
-            ok = self.client.start_window()
-            if not ok:
-                log_event(
-                    self.logger,
-                    "tracking_start_failed",
-                    logging.WARNING,
-                    index=job.index,
-                    error=self.client.last_error,
-                )
-        elif job.kind == "state" and self.client is not None:
-            if not self.client.report_state(job.state):
-                log_event(
-                    self.logger,
-                    "state_report_failed",
-                    logging.WARNING,
-                    state=job.state,
-                    error=self.client.last_error,
-                )
-        elif job.kind == "fetch" and job.window is not None:
-            measurement = self.client.fetch_measurement() if self.client is not None else None
-            error = None if self.client is None else self.client.last_error
-            self.results.put(_Result(job.window, measurement, error))
-
-    def stop(self, timeout_s: float) -> None:
-        """Finish queued jobs (pending checkpoints above all), then stop."""
-        self.jobs.put(None)
-        self._thread.join(timeout_s)
 
 
 def start_watchdog(config_path: Path, options: RunOptions) -> subprocess.Popen[bytes]:
@@ -334,23 +259,23 @@ class FirmwareRun:
                         evaluations=core.evaluations,
                         best_fitness=core.best_fitness,
                     )
-                    worker.jobs.put(_Job("save", checkpoint=evaluation.checkpoint))
+                    worker.submit(Job("save", checkpoint=evaluation.checkpoint))
                 out = core.tick(t, sensors)
                 if agent is not None:
                     mating_step(core, learner, agent, logger)
                 if core.life.state.value != life_state[0]:
                     life_state[0] = core.life.state.value
                     log_event(logger, "life_state", state=life_state[0], t=round(t, 3))
-                    worker.jobs.put(_Job("state", state=life_state[0]))
+                    worker.submit(Job("state", state=life_state[0]))
                 hardware.servos.command(out.targets_rad, period)
                 hardware.show(out.led)
                 if out.window_started is not None:
-                    worker.jobs.put(_Job("start", out.window_started))
+                    worker.submit(Job("start", out.window_started))
                     log_event(logger, "window_start", index=out.window_started, t=round(t, 3))
                 if out.window_abandoned is not None:
                     log_event(logger, "window_abandoned", index=out.window_abandoned, t=round(t, 3))
                 if out.window_end is not None:
-                    worker.jobs.put(_Job("fetch", window=out.window_end))
+                    worker.submit(Job("fetch", window=out.window_end))
                     log_event(
                         logger,
                         "window_end",
@@ -374,7 +299,7 @@ class FirmwareRun:
             heartbeat.close()
             for signum, handler in previous.items():
                 signal.signal(signum, handler)
-        worker.stop(timeout_s=2.0 * config.tracking.timeout_s * (config.tracking.retries + 1))
+        worker.stop(NETWORK_STOP_WAIT_S)
         if record is not None:
             record.close()
         if watchdog is not None:
