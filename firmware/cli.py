@@ -1,29 +1,38 @@
-"""`python -m firmware run | selftest | calibrate | watchdog` (console script `tol-firmware`)."""
+"""`tol-firmware run | selftest | calibrate | watchdog` (also `python -m firmware ...`)."""
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO
+from typing import IO, Protocol
 
 import numpy as np
 
-from firmware.config import ConfigError, RobotConfig, ServoConfig, load_config, write_config
+from firmware.config import ConfigError, RobotConfig, ServoConfig, load_config
+from firmware.config_edit import TRIM_DECIMALS, save_servo_calibrations, why_not_saveable
 from firmware.hal.buses import HalError, i2c_scan
 from firmware.hal.servo_calibration import ServoCalibration
 from firmware.hal.status_led import LifeLed
 from firmware.runtime.hardware import RobotHardware, open_hardware
 from firmware.runtime.logs import setup_logging
 from firmware.runtime.service import BusFault, FirmwareRun, RunOptions
+from firmware.runtime.servo_lock import ServoLock, servo_lock_path
 from firmware.runtime.watchdog import Watchdog
 
 SWEEP_SPEED_RAD_S = 0.5
 TRIM_STEP_DEG = 1.0
+
+
+class Answers(Protocol):
+    """Where the operator's answers come from: stdin, or a test's stream."""
+
+    def readline(self) -> str:
+        """The next line with its newline; "" at the end of input."""
+        ...
 
 
 def _host_port(text: str) -> tuple[str, int]:
@@ -41,7 +50,7 @@ def _fault(text: str) -> BusFault:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m firmware", description=__doc__)
+    parser = argparse.ArgumentParser(prog="tol-firmware", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
 
     def common(name: str, help_text: str) -> argparse.ArgumentParser:
@@ -69,24 +78,31 @@ def _parser() -> argparse.ArgumentParser:
         help="do not start the watchdog process (when systemd runs tol-watchdog.service)",
     )
     selftest = common("selftest", "I2C scan, chip ids, light and IMU readings")
-    selftest.add_argument("--move", action="store_true", help="slow sweep, then the T pose")
+    selftest.add_argument(
+        "--move",
+        action="store_true",
+        help="slow sweep, then hold the T pose (every hinge at 0) until Enter",
+    )
     common("calibrate", "interactive per-servo trim, saved back to the config")
     watchdog = common("watchdog", "relax the servos when the firmware stops ticking")
     watchdog.add_argument("--exit-with", type=int, help="exit when this firmware pid is gone")
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+def main(argv: Sequence[str] | None = None, inp: Answers | None = None) -> int:
+    """Entry point; returns the exit status. `inp`: the operator's answers (default stdin)."""
     args = _parser().parse_args(argv)
+    answers = sys.stdin if inp is None else inp
     try:
         config = load_config(args.config)
         if args.command == "run":
-            return _run(config, args)
+            with ServoLock.take(servo_lock_path(config), "run"):
+                return _run(config, args)
         if args.command == "selftest":
-            return _selftest(config, args, sys.stdout)
+            with ServoLock.take(servo_lock_path(config), "selftest"):
+                return _selftest(config, args, answers, sys.stdout)
         if args.command == "calibrate":
-            return _calibrate(config, args, sys.stdin, sys.stdout)
+            return _calibrate(config, args, answers, sys.stdout)
         logger = setup_logging(config.paths.log.with_name("watchdog.log"))
         return Watchdog(config, logger, args.pigpiod, args.exit_with).run()
     except (ConfigError, HalError) as error:
@@ -112,7 +128,7 @@ def _open(config: RobotConfig, args: argparse.Namespace) -> RobotHardware:
     return open_hardware(config, args.mock, args.pigpiod)
 
 
-def _selftest(config: RobotConfig, args: argparse.Namespace, out: IO[str]) -> int:
+def _selftest(config: RobotConfig, args: argparse.Namespace, inp: Answers, out: IO[str]) -> int:
     hardware = _open(config, args)
     hw = config.hardware
     try:
@@ -146,6 +162,7 @@ def _selftest(config: RobotConfig, args: argparse.Namespace, out: IO[str]) -> in
             print("status LED: showed green, cyan, yellow, red", file=out)
         if args.move:
             _sweep(hardware, out)
+            _hold_t_pose(hardware, inp, out)
         print("selftest passed", file=out)
         return 0
     finally:
@@ -170,12 +187,51 @@ def _sweep(hardware: RobotHardware, out: IO[str]) -> None:
                 if math.isclose(bank.positions[i], goal, abs_tol=1e-9):
                     break
     bank.park(None, tick)
-    print("T pose: every hinge at 0 - check alignment and inversion now", file=out)
-    time.sleep(0.0 if hardware.mock is not None else 5.0)
 
 
-def _calibrate(config: RobotConfig, args: argparse.Namespace, inp: IO[str], out: IO[str]) -> int:
+def _hold_t_pose(hardware: RobotHardware, inp: Answers, out: IO[str]) -> None:
+    """Hold every hinge at 0 until Enter (at once on end of input), then relax the servos."""
+    print(
+        "T pose: every hinge holds 0. Fit the horns and check alignment and inversion "
+        "(docs/build-a-robot.md); press Enter to relax the servos > ",
+        end="",
+        file=out,
+        flush=True,
+    )
+    if not inp.readline():
+        print("(end of input)", file=out)
+    hardware.relax()
+    print("servos relaxed", file=out)
+
+
+def _calibrate(config: RobotConfig, args: argparse.Namespace, inp: Answers, out: IO[str]) -> int:
     """Per servo: '+'/'-' trim by one degree, a number sets the trim (deg), Enter = next."""
+    problem = why_not_saveable(args.config, f"tol-firmware calibrate --config {args.config}")
+    if problem is not None:
+        raise ConfigError(problem)
+    with ServoLock.take(servo_lock_path(config), "calibrate"):
+        servos = _calibrate_servos(config, args, inp, out)
+    try:
+        save_servo_calibrations(args.config, servos)
+    except ConfigError:
+        print("NOT saved; the calibration, to copy into the file by hand:", file=out)
+        for i, servo in enumerate(servos):
+            c = servo.calibration
+            print(
+                f"  hardware.servos[{i}]: trim_deg = "
+                f"{round(math.degrees(c.trim_rad), TRIM_DECIMALS)}, "
+                f"inverted = {str(c.inverted).lower()}",
+                file=out,
+            )
+        raise
+    print(f"saved {args.config}", file=out)
+    return 0
+
+
+def _calibrate_servos(
+    config: RobotConfig, args: argparse.Namespace, inp: Answers, out: IO[str]
+) -> list[ServoConfig]:
+    """The interactive session; the servos as the operator left them."""
     hardware = _open(config, args)
     servos = list(config.hardware.servos)
     try:
@@ -223,11 +279,7 @@ def _calibrate(config: RobotConfig, args: argparse.Namespace, inp: IO[str], out:
                 break
     finally:
         hardware.close()
-    hardware_config = dataclasses.replace(config.hardware, servos=tuple(servos))
-    updated = config.replace(hardware=hardware_config)
-    write_config(updated, args.config)
-    print(f"saved {args.config}", file=out)
-    return 0
+    return servos
 
 
 def _with(calibration: ServoCalibration, trim_rad: float, inverted: bool) -> ServoCalibration:
