@@ -47,8 +47,19 @@ endef
 $(KICAD_CLI):
 	$(install_kicad)
 
+# install.sh is tried in a throw-away Debian bookworm root (tests/firmware/test_install.py):
+# debootstrap installed once, only if missing, and the root built once into /var/cache/tol
+# (about 2.5 min; the test rebuilds it itself when tests/firmware/pi_root.py's packages change).
+DEBOOTSTRAP := /usr/sbin/debootstrap
+$(DEBOOTSTRAP):
+	$(SUDO) apt-get update
+	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends debootstrap
+PI_ROOT := /var/cache/tol/pi-root-bookworm-$(shell dpkg --print-architecture 2>/dev/null || echo amd64)/.tol-root
+$(PI_ROOT): | $(STAMP) $(DEBOOTSTRAP)
+	$(SUDO) $(PY) -m tests.firmware.pi_root
+
 # Fixed test order here; `make test-stress` also runs random orders (pytest-randomly).
-pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
+pytest: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI) $(PI_ROOT)
 	$(VENV)/bin/pytest -n 2 -p no:randomly
 
 test: lint typecheck pytest
@@ -56,7 +67,7 @@ test: lint typecheck pytest
 # The suite while busy loops keep every core busy, alternating fixed and random test order
 # (RUNS=3 by default, about 6-8 min each on 2 cores); prints which runs passed.
 RUNS ?= 3
-test-stress: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI)
+test-stress: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI) $(PI_ROOT)
 	$(PY) -m tests.stress --runs $(RUNS)
 
 # The life cycle in the twin (python -m sim life), see README.md: overhead camera frames
