@@ -1,4 +1,4 @@
-"""`python -m arena serve|calibrate|track|synthetic ...`: the arena PC's commands."""
+"""`tol-arena serve|calibrate|track|synthetic ...` (also `python -m arena`): the arena PC."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from arena.vision import synthetic_command
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of `python -m arena`; each package registers its own commands."""
-    parser = argparse.ArgumentParser(prog="python -m arena", description=__doc__)
+    """The argument parser of `tol-arena`; each package registers its own commands."""
+    parser = argparse.ArgumentParser(prog="tol-arena", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     server_commands.register(sub)
     vision_commands.register(sub)

@@ -84,9 +84,9 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
             (
                 f"Every hinge is built at its neutral angle, the rest pose of the drawing. "
                 f"Put the Pi, hat and battery in the core, plug each servo into its channel "
-                f"(wiring table) and run `python -m firmware selftest --config robot.toml --move`: "
+                f"(wiring table) and run `tol-firmware selftest --config robot.toml --move`: "
                 f"after a slow sweep it holds every servo in the T pose, {neutral_us:.0f} us "
-                f"(0 deg). A servo tester at {neutral_us:.0f} "
+                f"(0 deg), until you press Enter. A servo tester at {neutral_us:.0f} "
                 f"us does the same. Only then press the horn on the spline so the bracket is "
                 f"straight in line with the frame, and fix it with the horn screw and the two "
                 f"horn screws into the bracket's arm.",

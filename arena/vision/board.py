@@ -93,7 +93,7 @@ def write_board(
     captions = [
         spec.describe(),
         "Print at 100 % (no fit to page); measure a square and give its size to "
-        "`python -m arena calibrate camera --square-size`.",
+        "`tol-arena calibrate camera --square-size`.",
     ]
     write_image_pdf(pdf, image, spec.size_m(), page_m, captions)
     return png, pdf

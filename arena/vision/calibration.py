@@ -142,7 +142,7 @@ class Calibration:
         """The floor frame, or a CalibrationError saying how to make one."""
         if self.floor is None:
             raise CalibrationError(
-                "calibration has no floor frame: run `python -m arena calibrate floor` first"
+                "calibration has no floor frame: run `tol-arena calibrate floor` first"
             )
         return self.floor
 

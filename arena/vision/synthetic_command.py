@@ -94,14 +94,14 @@ def run_synthetic(args: argparse.Namespace) -> int:
         f"wrote {args.board_views} board views, floor.png, {args.frames} frames and "
         f"truth.csv to {out}; next:"
     )
-    print(f"  python -m arena calibrate camera {boards} --out {out / 'lens.json'}")
+    print(f"  tol-arena calibrate camera {boards} --out {out / 'lens.json'}")
     print(
-        f"  python -m arena calibrate floor {out / 'floor.png'} --intrinsics "
+        f"  tol-arena calibrate floor {out / 'floor.png'} --intrinsics "
         f"{out / 'lens.json'} --marker-size 0.10 {references} --camera-height 2.5 "
         f"--out {out / 'arena-cal.json'}"
     )
     print(
-        f"  python -m arena serve --camera {frames} --calibration {out / 'arena-cal.json'} "
+        f"  tol-arena serve --camera {frames} --calibration {out / 'arena-cal.json'} "
         "--time-source fixes --data arena-data-synthetic"
     )
     return 0

@@ -216,11 +216,11 @@ def test_a_synthetic_arena_goes_through_the_whole_tracking_path(tmp_path: Path) 
     assert len(list((out / "board-views").glob("*.png"))) == 8
     assert len(list((out / "frames").glob("*.png"))) == 3
     # The printed next steps are the commands to run, as the docs say.
-    steps = [line.strip() for line in made.stdout.splitlines() if "python -m arena" in line]
-    assert [s.split()[3] for s in steps] == ["calibrate", "calibrate", "serve"]
+    steps = [line.strip() for line in made.stdout.splitlines() if "tol-arena" in line]
+    assert [s.split()[1] for s in steps] == ["calibrate", "calibrate", "serve"]
     lens = arena("calibrate", "camera", str(out / "board-views"), "--out", str(out / "lens.json"))
     assert lens.returncode == 0, lens.stderr
-    floor_args = steps[1].split()[3:]
+    floor_args = steps[1].split()[1:]
     floor = arena(*floor_args)
     assert floor.returncode == 0 and "warning" not in floor.stderr, floor.stderr
     tracked = arena(

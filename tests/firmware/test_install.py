@@ -8,6 +8,7 @@ CI machine: install.sh installs into it, then the firmware's user runs the insta
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -45,6 +46,14 @@ channel = 0
 [[hardware.servos]]
 channel = 1
 """
+# Where the docs may name a command: the console script, never the venv's path or `-m`.
+DOCS = [
+    "README.md",
+    "firmware/README.md",
+    "arena/README.md",
+    *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md")),
+]
+OLD_SPELLINGS = re.compile(r"python3? -m (firmware|arena)\b|/opt/tol-firmware/venv/bin/tol-")
 
 
 def test_every_console_script_is_installed_and_importable() -> None:
@@ -54,6 +63,17 @@ def test_every_console_script_is_installed_and_importable() -> None:
         module, _, function = target.partition(":")
         assert callable(getattr(import_module(module), function)), name
         assert (Path(sys.executable).parent / name).is_file(), f"{name} not in the venv"
+
+
+def test_the_docs_spell_the_installed_commands() -> None:
+    found = [
+        f"{name}:{number}: {line.strip()}"
+        for name in DOCS
+        if (ROOT / name).is_file()
+        for number, line in enumerate((ROOT / name).read_text().splitlines(), 1)
+        if OLD_SPELLINGS.search(line)
+    ]
+    assert found == []
 
 
 def _repo_files() -> list[str]:
