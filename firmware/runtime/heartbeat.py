@@ -1,14 +1,17 @@
 """The heartbeat between the firmware and its watchdog: a small file updated every tick.
 
 24 bytes, three little-endian int64: the firmware's pid, a tick counter and a state
-(0 starting, 1 running, 2 stopped cleanly). Written with pwrite (no fsync: it lives in /run,
-a tmpfs), so a beat costs a few microseconds and survives the writer's death unchanged.
+(0 starting, 1 running, 2 stopped cleanly). The watchdog writes one of its own the same way
+(`watchdog_beat_path`), so the firmware drives servos only while its watchdog answers.
+Written with pwrite (no fsync: it lives in /run, a tmpfs), so a beat costs a few
+microseconds and survives the writer's death unchanged.
 """
 
 from __future__ import annotations
 
 import os
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -79,3 +82,64 @@ def pid_alive(pid: int) -> bool:
     except (OSError, IndexError):
         return True
     return status != "Z"
+
+
+def watchdog_beat_path(heartbeat: Path) -> Path:
+    """Where the watchdog writes its own heartbeat (next to the firmware's)."""
+    return heartbeat.with_name(heartbeat.name + ".watchdog")
+
+
+@dataclass(frozen=True)
+class Supervision:
+    """What the firmware knows of its watchdog: `answering`, else `lost` says why (None while
+    it may still be starting)."""
+
+    answering: bool
+    lost: str | None = None
+
+
+class WatchdogMonitor:
+    """The firmware's side of the watchdog's heartbeat (read every tick: one 24-byte read).
+
+    Answering: the watchdog's counter has moved since the firmware first read it (a file left
+    by an earlier watchdog never does), its process lives and the counter moved within
+    `timeout_s`. Lost, once it has answered: its process died (kill -9: seen at the next tick),
+    it stopped on purpose, or it has not moved for `timeout_s`; or it never answered within
+    `start_grace_s`.
+    """
+
+    def __init__(
+        self, path: Path, timeout_s: float, start_grace_s: float, clock: Callable[[], float]
+    ) -> None:
+        self.path = path
+        self.timeout_s = timeout_s
+        self._clock = clock
+        self._deadline = clock() + start_grace_s
+        self._last: tuple[int, int] | None = None
+        self._moved_at = 0.0
+        self.answered = False
+
+    def check(self) -> Supervision:
+        now = self._clock()
+        beat = read_beat(self.path)
+        if beat is None or beat.state != RUNNING or not pid_alive(beat.pid):
+            if self.answered:
+                what = "stopped" if beat is not None and beat.state == STOPPED else "died"
+                return Supervision(False, f"the watchdog ({self.path}) {what}")
+            return self._waiting(now)
+        key = (beat.pid, beat.counter)
+        if key != self._last:
+            first = self._last is None
+            self._last, self._moved_at = key, now
+            self.answered = self.answered or not first
+        if not self.answered:
+            return self._waiting(now)
+        if now - self._moved_at > self.timeout_s:
+            silent = now - self._moved_at
+            return Supervision(False, f"the watchdog has not answered for {silent:.2f} s")
+        return Supervision(True)
+
+    def _waiting(self, now: float) -> Supervision:
+        if now > self._deadline:
+            return Supervision(False, f"no watchdog answered in {self.path} (is it running?)")
+        return Supervision(False)

@@ -17,6 +17,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,11 +32,17 @@ from firmware.runtime.background import Job, TrackingWorker
 from firmware.runtime.checkpoint import load_checkpoint
 from firmware.runtime.core import RobotCore
 from firmware.runtime.hardware import RobotHardware, open_hardware
-from firmware.runtime.heartbeat import HeartbeatWriter
+from firmware.runtime.heartbeat import HeartbeatWriter, WatchdogMonitor, watchdog_beat_path
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import log_event
 from firmware.runtime.runner import RealTimeRunner
 from firmware.tracking import TrackingClient
+
+# The firmware drives servos only while its watchdog's own heartbeat moves: it polls every
+# 20 ms (at real-time priority on the Pi), so 2 s of silence is a hung watchdog, not a busy
+# machine; a dead one is seen at once (its pid). It may take 30 s to start on a Pi Zero.
+WATCHDOG_ANSWER_TIMEOUT_S = 2.0
+WATCHDOG_START_GRACE_S = 30.0
 
 # What a request in flight gets at shutdown: with the servo ramp-down and the watchdog's 2 s
 # this stays inside tol-firmware.service's TimeoutStopSec (10 s).
@@ -153,6 +160,8 @@ class FirmwareRun:
         self.options = options
         self.logger = logger
         self.stop_reason = "duration"
+        self.watchdog_lost: str | None = None
+        self._watchdog_answered = False
 
     def _apply_faults(self, hardware: RobotHardware, t: float) -> None:
         if hardware.mock is None:
@@ -211,6 +220,14 @@ class FirmwareRun:
                 log_event(logger, "watchdog_skipped", reason="in-process mock buses")
             else:
                 watchdog = start_watchdog(options.config_path, options)
+        supervision = None
+        if not (options.mock and options.pigpiod is None):  # real servos need their watchdog
+            supervision = WatchdogMonitor(
+                watchdog_beat_path(config.paths.heartbeat),
+                WATCHDOG_ANSWER_TIMEOUT_S,
+                WATCHDOG_START_GRACE_S,
+                time.monotonic,
+            )
         agent = open_mating(config, logger)
         runner = RealTimeRunner(1.0 / config.tick_rate_hz)
         previous = {
@@ -267,7 +284,9 @@ class FirmwareRun:
                     life_state[0] = core.life.state.value
                     log_event(logger, "life_state", state=life_state[0], t=round(t, 3))
                     worker.submit(Job("state", state=life_state[0]))
-                hardware.servos.command(out.targets_rad, period)
+                supervised = supervision is None or self._supervised(supervision, hardware, runner)
+                if supervised:
+                    hardware.servos.command(out.targets_rad, period)
                 hardware.show(out.led)
                 if out.window_started is not None:
                     worker.submit(Job("start", out.window_started))
@@ -300,6 +319,8 @@ class FirmwareRun:
             for signum, handler in previous.items():
                 signal.signal(signum, handler)
         worker.stop(NETWORK_STOP_WAIT_S)
+        if self.watchdog_lost is not None:
+            status = 1
         if record is not None:
             record.close()
         if watchdog is not None:
@@ -319,6 +340,25 @@ class FirmwareRun:
             **stats.to_json(),
         )
         return status
+
+    def _supervised(
+        self, supervision: WatchdogMonitor, hardware: RobotHardware, runner: RealTimeRunner
+    ) -> bool:
+        """Whether the servos may be driven this tick; a lost watchdog relaxes them and ends
+        the run (exit status 1, so systemd restarts the firmware with its watchdog)."""
+        state = supervision.check()
+        if state.answering:
+            if not self._watchdog_answered:
+                self._watchdog_answered = True
+                log_event(self.logger, "watchdog_answering", path=str(supervision.path))
+            return True
+        if state.lost is not None and not runner.stop_event.is_set():
+            hardware.relax()
+            self.stop_reason = "watchdog lost"
+            self.watchdog_lost = state.lost
+            log_event(self.logger, "watchdog_lost", logging.ERROR, reason=state.lost)
+            runner.stop_event.set()
+        return False
 
     def _on_signal(self, runner: RealTimeRunner) -> Callable[[int, FrameType | None], None]:
         def handler(signum: int, frame: FrameType | None) -> None:

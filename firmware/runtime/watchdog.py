@@ -4,7 +4,8 @@ pigpiod and the PCA9685 both keep sending the last pulses after the firmware die
 signal handler inside the firmware is not enough. This process watches the heartbeat file;
 when the firmware's counter stops moving for longer than `watchdog_timeout_s` (a stall), or
 its process is gone (kill -9, crash, power-management kill), it switches every servo off via
-a fresh connection to pigpiod or to the PCA9685, retrying until that succeeds.
+a fresh connection to pigpiod or to the PCA9685, retrying until that succeeds. It beats a
+heartbeat of its own every poll, and the firmware relaxes and exits when that stops.
 """
 
 from __future__ import annotations
@@ -18,7 +19,14 @@ from types import FrameType
 from firmware.config import RobotConfig
 from firmware.hal.buses import HalError
 from firmware.runtime.hardware import relax_directly
-from firmware.runtime.heartbeat import RUNNING, STOPPED, pid_alive, read_beat
+from firmware.runtime.heartbeat import (
+    RUNNING,
+    STOPPED,
+    HeartbeatWriter,
+    pid_alive,
+    read_beat,
+    watchdog_beat_path,
+)
 from firmware.runtime.logs import log_event
 
 POLL_S = 0.02
@@ -99,8 +107,14 @@ class Watchdog:
             timeout_s=self.config.watchdog_timeout_s,
             exit_with=self.exit_with,
         )
-        while not self.done:
-            self.poll()
-            time.sleep(POLL_S)
+        answer = HeartbeatWriter(watchdog_beat_path(self.config.paths.heartbeat))
+        try:
+            while not self.done:
+                self.poll()
+                answer.beat()  # the firmware drives servos only while this moves
+                time.sleep(POLL_S)
+        finally:
+            answer.stopped()
+            answer.close()
         log_event(self.logger, "watchdog_stop")
         return 0

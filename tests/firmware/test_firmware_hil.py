@@ -11,11 +11,13 @@ tested on a manual clock in test_runtime.py.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import signal
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -221,38 +223,49 @@ def test_kill_9_and_restart_resumes_learning_from_the_checkpoint(tmp_path: Path)
     assert all(key == "key5" for _, _, key in tracker.requests)
 
 
-def test_kill_9_makes_the_watchdog_relax_pigpio_servos(tmp_path: Path) -> None:
+PIGPIO_GPIOS = {17, 27, 22}  # the pigpio backend's channels in CONFIG
+
+
+@contextlib.contextmanager
+def mock_pigpiod(tmp_path: Path) -> Iterator[tuple[str, Path]]:
+    """A mock pigpiod daemon on a free port: ("127.0.0.1:PORT", its pulse log)."""
     port_file, pulses = tmp_path / "port", tmp_path / "pigpiod.csv"
     daemon = subprocess.Popen(
         [
-            sys.executable,
-            "-m",
-            "firmware.hal.mock_pigpiod",
-            "--port",
-            "0",
-            "--port-file",
-            str(port_file),
-            "--log",
-            str(pulses),
+            *(sys.executable, "-m", "firmware.hal.mock_pigpiod", "--port", "0"),
+            *("--port-file", str(port_file), "--log", str(pulses)),
         ],
         cwd=ROOT,
         stderr=subprocess.DEVNULL,
     )
     try:
         wait_until(port_file.exists, "mock pigpiod's port")
-        port = port_file.read_text().strip()
+        yield f"127.0.0.1:{port_file.read_text().strip()}", pulses
+    finally:
+        daemon.terminate()
+        daemon.wait(timeout=SAFETY_TIMEOUT_S)
+
+
+def pulse_rows(pulses: Path) -> list[tuple[int, int]]:
+    """(gpio, pulse width) of every change the mock pigpiod logged, in order."""
+    lines = _text(pulses).splitlines()[1:]
+    return [(int(g), int(p)) for _, g, p in (line.split(",") for line in lines)]
+
+
+def last_pulses(pulses: Path) -> dict[int, int]:
+    return {g: p for g, p in pulse_rows(pulses)}
+
+
+def test_kill_9_makes_the_watchdog_relax_pigpio_servos(tmp_path: Path) -> None:
+    with mock_pigpiod(tmp_path) as (address, pulses):
         config_path = _write(tmp_path, backend="pigpio")
-        firmware = _firmware(config_path, "--mock", "--pigpiod", f"127.0.0.1:{port}")
+        firmware = _firmware(config_path, "--mock", "--pigpiod", address)
         wait_until(
             lambda: "watchdog_armed" in _text(tmp_path / "watchdog.log"), "the watchdog to arm"
         )
 
-        def pulse_rows() -> list[tuple[int, int]]:
-            lines = _text(pulses).splitlines()[1:]
-            return [(int(g), int(p)) for _, g, p in (line.split(",") for line in lines)]
-
         def all_pulsing() -> bool:
-            return {g for g, p in pulse_rows() if p} == {17, 27, 22}
+            return {g for g, p in pulse_rows(pulses) if p} == PIGPIO_GPIOS
 
         wait_until(all_pulsing, "every servo driven")  # every servo driven (after the ramped start)
         firmware.send_signal(signal.SIGKILL)
@@ -261,13 +274,10 @@ def test_kill_9_makes_the_watchdog_relax_pigpio_servos(tmp_path: Path) -> None:
             lambda: "watchdog_relaxed" in _text(tmp_path / "watchdog.log"),
             "the watchdog to relax the servos",
         )
-        rows = pulse_rows()
-        for gpio in (17, 27, 22):
+        rows = pulse_rows(pulses)
+        for gpio in PIGPIO_GPIOS:
             train = [p for g, p in rows if g == gpio]
             assert train[-1] == 0, f"GPIO {gpio} still driven after kill -9"
-    finally:
-        daemon.terminate()
-        daemon.wait(timeout=SAFETY_TIMEOUT_S)
     watchdog = [json.loads(line) for line in _text(tmp_path / "watchdog.log").splitlines()]
     relaxed = [e for e in watchdog if e["event"] == "watchdog_relaxed"]
     assert relaxed and relaxed[0]["reason"] == "firmware process died"
