@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from arena.floor_plan import MATING_AREA
 from firmware.config import (
     DEFAULT_WAIT_FOR_MATE_S,
     FitnessConfig,
@@ -78,13 +79,9 @@ MATING_AREA_STARTS = {"listing-spider": (2.6, 1.45, 2.2), "listing-gecko": (2.2,
 STARTS = {"far": FAR_STARTS, "near": NEAR_STARTS, "mating-area": MATING_AREA_STARTS}
 CHILD_START = (0.8, 1.1, 0.0)
 CHILD_MIN_MOVE_M = 0.03  # the child must get at least this far from where it was born
-LED_CENTRE = (
-    sum(led[0] for led in ARENA_LEDS) / len(ARENA_LEDS),
-    sum(led[1] for led in ARENA_LEDS) / len(ARENA_LEDS),
-)
-# Where the photocell reads the 85 % threshold: the mating area, big enough for two robots of
-# about 0.5 m across in the corner.
-FERTILE_RADIUS_M = 0.7
+# Where the photocell reads the 85 % threshold: the edge of the arena's mating area.
+FERTILE_RADIUS_M = MATING_AREA.radius
+FERTILE_THRESHOLD = 0.85
 # The demo's light term: the window's light gain (second half minus first half, >= 0). A
 # window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
 # makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
@@ -168,7 +165,12 @@ class EvaluationPoint:
 
 def distance_to_leds(x: float, y: float) -> float:
     """Floor distance (m) from a point to the middle of the two LEDs."""
-    return math.hypot(LED_CENTRE[0] - x, LED_CENTRE[1] - y)
+    return MATING_AREA.distance(x, y)
+
+
+def life_light() -> PhotocellModel:
+    """The robots' photocell in a life run: 85 % at the mating area's edge."""
+    return PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, FERTILE_THRESHOLD)
 
 
 def robot_logger(name: str, path: Path) -> logging.Logger:
@@ -558,7 +560,7 @@ class LifeRun:
         ports_list = free_udp_ports(3)
         ports = {PARENTS[0]: ports_list[0], PARENTS[1]: ports_list[1], "child": ports_list[2]}
         markers = {name: i + 1 for i, name in enumerate(PARENTS)}
-        light = PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, 0.85)
+        light = life_light()
         with ArenaProcess(self.out / "arena", keys, [(m, n) for n, m in markers.items()]) as arena:
             self.dashboard = arena.url + "/"
             self.say(f"dashboard: {self.dashboard}  (arena server log: {arena.log_path})")

@@ -2,10 +2,11 @@
 
 The arena (FACTS §1, arena/vision's floor frame): 3.0 m along x by 2.2 m along y, origin in
 a corner, z up, wooden walls 0.15 m high around it, two red mating LEDs in the corner at
-(3.0, 2.2). Time is simulation time only: the world advances by whole control ticks of the
-physics settings (one stepSimulation call of `steps_per_tick` sub-steps for the ideal motor,
-one call per sub-step with the servo law applied before each for the other servo models), so
-the same calls with the same settings give the same run.
+(3.0, 2.2) either side of the mating area's centre (size and centre from arena.floor_plan).
+Time is simulation time only: the world advances by whole control ticks of the physics
+settings (one stepSimulation call of `steps_per_tick` sub-steps for the ideal motor, one call
+per sub-step with the servo law applied before each for the other servo models), so the same
+calls with the same settings give the same run.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from types import TracebackType
 
 import pybullet as pb
 
+from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
 from genome.body import Body
 from sim.body_builder import build_body
 from sim.layout import body_layout
@@ -28,10 +30,13 @@ from sim.robot import SimRobot
 from sim.servo_models import substep_law
 from sim.visuals import cad_available
 
-ARENA_SIZE_M = (3.0, 2.2)
 WALL_HEIGHT_M = 0.15
 WALL_THICKNESS_M = 0.02
-ARENA_LEDS = ((2.88, 2.02, 0.2), (2.80, 2.10, 0.2))
+LED_HEIGHT_M = 0.2
+LED_OFFSETS_M = ((0.04, -0.04), (-0.04, 0.04))  # across the corner's diagonal, 0.11 m apart
+ARENA_LEDS = tuple(
+    (MATING_AREA.x + dx, MATING_AREA.y + dy, LED_HEIGHT_M) for dx, dy in LED_OFFSETS_M
+)
 ARENA_START = (0.4, 0.4)  # robots start far from the mating corner (thesis ch. 5)
 FLOOR_RGBA = (0.45, 0.45, 0.47, 1.0)  # grey carpet
 WALL_RGBA = (0.62, 0.46, 0.30, 1.0)

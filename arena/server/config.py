@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from arena.floor_plan import ARENA_SIZE_M, MATING_AREA, MatingArea
 from arena.server.trails import TrailParams
 from firmware.tracking import ARENA_HTTP_PORT
 
@@ -34,13 +35,18 @@ class RobotConfig:
 
 @dataclass(frozen=True)
 class ArenaGeometry:
-    """The floor in metres: x in [0, size_x], y in [0, size_y]; the mating corner's disc."""
+    """The floor in metres: x in [0, size_x], y in [0, size_y]; the mating area's disc."""
 
-    size_x: float = 3.0
-    size_y: float = 2.2
-    mating_x: float = 2.7
-    mating_y: float = 1.9
-    mating_radius: float = 0.4
+    size_x: float = ARENA_SIZE_M[0]
+    size_y: float = ARENA_SIZE_M[1]
+    mating_x: float = MATING_AREA.x
+    mating_y: float = MATING_AREA.y
+    mating_radius: float = MATING_AREA.radius
+
+    @property
+    def mating_area(self) -> MatingArea:
+        """The mating area as the twin and the dashboard take it."""
+        return MatingArea(self.mating_x, self.mating_y, self.mating_radius)
 
 
 @dataclass(frozen=True)
@@ -180,6 +186,24 @@ def _refuse_unknown(data: Mapping[str, Any], where: str) -> None:
                     )
 
 
+def _geometry(arena: Mapping[str, Any], where: str) -> ArenaGeometry:
+    """The floor and the mating area; the disc's centre (the LEDs) must lie on the floor."""
+    default = ArenaGeometry()
+    geometry = ArenaGeometry(
+        size_x=_number(arena, "size_x_m", default.size_x, where, 0.1),
+        size_y=_number(arena, "size_y_m", default.size_y, where, 0.1),
+        mating_x=_number(arena, "mating_x_m", default.mating_x, where, 0.0),
+        mating_y=_number(arena, "mating_y_m", default.mating_y, where, 0.0),
+        mating_radius=_number(arena, "mating_radius_m", default.mating_radius, where, 0.0),
+    )
+    if geometry.mating_x > geometry.size_x or geometry.mating_y > geometry.size_y:
+        raise ConfigError(
+            f"{where}: the mating area's centre ({geometry.mating_x:g}, {geometry.mating_y:g}) "
+            f"must lie on the floor (0..{geometry.size_x:g}, 0..{geometry.size_y:g})"
+        )
+    return geometry
+
+
 def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfig:
     """A ServerConfig from parsed TOML (where names the file; paths are relative to base)."""
     _refuse_unknown(data, where)
@@ -191,13 +215,7 @@ def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfi
     defaults = ServerConfig()
     legacy = _port(server, "legacy_tcp_port", DEFAULT_LEGACY_PORT, f"{where}: [server]")
     data_dir = _text(server, "data_dir", f"{where}: [server]")
-    geometry = ArenaGeometry(
-        size_x=_number(arena, "size_x_m", 3.0, f"{where}: [arena]", 0.1),
-        size_y=_number(arena, "size_y_m", 2.2, f"{where}: [arena]", 0.1),
-        mating_x=_number(arena, "mating_x_m", 2.7, f"{where}: [arena]", -1e3),
-        mating_y=_number(arena, "mating_y_m", 1.9, f"{where}: [arena]", -1e3),
-        mating_radius=_number(arena, "mating_radius_m", 0.4, f"{where}: [arena]", 0.0),
-    )
+    geometry = _geometry(arena, f"{where}: [arena]")
     tracking_at = f"{where}: [tracking]"
     here = tracking_at
     try:

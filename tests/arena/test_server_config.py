@@ -46,6 +46,19 @@ def test_unknown_tables_and_keys_are_refused_by_name(text: str, message: str) ->
         parse_config(tomllib.loads(text), "arena.toml", ROOT)
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[arena]\nmating_x_m = 3.2\n", "[arena]: the mating area's centre (3.2, 2.06) must lie"),
+        ("[arena]\nsize_y_m = 2.0\n", "[arena]: the mating area's centre (2.84, 2.06) must lie"),
+        ("[arena]\nmating_y_m = -0.1\n", "[arena]: mating_y_m must be finite and >= 0"),
+    ],
+)
+def test_a_mating_area_centred_off_the_floor_is_refused(text: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        parse_config(tomllib.loads(text), "arena.toml", ROOT)
+
+
 def test_a_busy_port_is_named_with_its_part(tmp_path: Path) -> None:
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", 0))
