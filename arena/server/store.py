@@ -99,6 +99,11 @@ MIGRATIONS: tuple[str, ...] = (
         value TEXT NOT NULL
     );
     """,
+    # 2 -> 3: whether a closed window could be scored, and why not (NULL: closed before 3).
+    """
+    ALTER TABLE evaluations ADD COLUMN valid INTEGER;
+    ALTER TABLE evaluations ADD COLUMN reason TEXT;
+    """,
 )
 
 
@@ -123,7 +128,7 @@ class RobotRow:
 
 @dataclass(frozen=True)
 class EvaluationRow:
-    """An evaluation window; end_t is None while it is open."""
+    """An evaluation window; end_t is None while it is open, valid None if closed before v3."""
 
     id: int
     marker: int
@@ -134,6 +139,8 @@ class EvaluationRow:
     duration: float | None
     speed: float | None
     online: float | None
+    valid: bool | None = None
+    reason: str | None = None
 
 
 @dataclass(frozen=True)
@@ -146,6 +153,8 @@ class ClosedWindow:
     duration: float
     speed: float
     online: float
+    valid: bool
+    reason: str | None
 
 
 class Store:
@@ -278,7 +287,8 @@ class Store:
                 if closing is not None:
                     self._db.execute(
                         "UPDATE evaluations SET end_t = ?, displacement = ?, path = ?, "
-                        "duration = ?, speed = ?, online = ? WHERE marker = ? AND end_t IS NULL",
+                        "duration = ?, speed = ?, online = ?, valid = ?, reason = ? "
+                        "WHERE marker = ? AND end_t IS NULL",
                         (
                             closing.end_t,
                             closing.displacement,
@@ -286,6 +296,8 @@ class Store:
                             closing.duration,
                             closing.speed,
                             closing.online,
+                            int(closing.valid),
+                            closing.reason,
                             marker,
                         ),
                     )
@@ -330,19 +342,45 @@ class Store:
         rows = self.evaluations(marker, open_only=True)
         return rows[-1] if rows else None
 
-    def evaluations(self, marker: int, open_only: bool = False) -> list[EvaluationRow]:
-        """The robot's evaluation windows, oldest first."""
+    def evaluations(
+        self, marker: int, open_only: bool = False, limit: int | None = None
+    ) -> list[EvaluationRow]:
+        """The robot's evaluation windows (the newest `limit` of them), oldest first."""
         query = (
             "SELECT id, marker, start_t, start_x, start_y, start_heading, start_path, end_t, "
-            "displacement, path, duration, speed, online FROM evaluations WHERE marker = ?"
+            "displacement, path, duration, speed, online, valid, reason FROM evaluations "
+            "WHERE marker = ?"
         )
         if open_only:
             query += " AND end_t IS NULL"
         with self._lock:
-            rows = self._db.execute(query + " ORDER BY id", (marker,)).fetchall()
+            rows = self._db.execute(
+                query + " ORDER BY id DESC LIMIT ?", (marker, -1 if limit is None else limit)
+            ).fetchall()
         return [
-            EvaluationRow(r[0], r[1], Window(r[2], r[3], r[4], r[5], r[6]), *r[7:]) for r in rows
+            EvaluationRow(
+                r[0],
+                r[1],
+                Window(r[2], r[3], r[4], r[5], r[6]),
+                r[7],
+                r[8],
+                r[9],
+                r[10],
+                r[11],
+                r[12],
+                None if r[13] is None else bool(r[13]),
+                r[14],
+            )
+            for r in reversed(rows)
         ]
+
+    def count_evaluations(self, marker: int) -> int:
+        """How many evaluation windows the robot has had, the open one included."""
+        with self._lock:
+            row = self._db.execute(
+                "SELECT COUNT(*) FROM evaluations WHERE marker = ?", (marker,)
+            ).fetchone()
+        return int(row[0])
 
     def fixes(self, marker: int, since: float) -> list[Sample]:
         """The robot's stored samples at or after time since, oldest first."""

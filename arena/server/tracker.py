@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from arena.fix import Fix
 from arena.server.config import ServerConfig
-from arena.server.store import ClosedWindow, Store
+from arena.server.store import ClosedWindow, EvaluationRow, Store
 from arena.server.trails import (
     DirectedFitness,
     FitnessReport,
@@ -65,6 +65,20 @@ class RobotView:
     state_t: float | None
     position: Position | None
     report: FitnessReport
+
+
+@dataclass(frozen=True)
+class Evaluations:
+    """A robot's evaluation windows over its life: the closed ones as stored, and the open one.
+
+    `total` counts every window the robot has had; `closed` are the newest that were asked
+    for, oldest first; `open` is the current window's fitness so far (None if it is not
+    among those asked for).
+    """
+
+    total: int
+    closed: tuple[EvaluationRow, ...]
+    open: FitnessReport | None
 
 
 @dataclass
@@ -213,6 +227,8 @@ class Tracker:
                         closing.duration,
                         closing.speed,
                         closing.online.fitness,
+                        closing.valid,
+                        closing.reason,
                     ),
                 ).id
             return window
@@ -233,6 +249,19 @@ class Tracker:
             trail = self._robot(marker).trail
             report = trail.report(self.now())
             return report, None if target is None else trail.directed(target)
+
+    def evaluations(self, marker: int, limit: int) -> Evaluations:
+        """The robot's newest `limit` windows from the store, the open one as it stands now."""
+        with self._lock:
+            robot = self._robot(marker)
+            report = robot.trail.report(self.now())
+            if self._store is None:
+                return Evaluations(1, (), report)
+            rows = self._store.evaluations(marker, limit=limit)
+            total = self._store.count_evaluations(marker)
+        closed = tuple(r for r in rows if r.end_t is not None)
+        open_now = report if rows and rows[-1].end_t is None else None
+        return Evaluations(total, closed, open_now)
 
     def window(self, marker: int) -> Window:
         """The robot's current evaluation window."""

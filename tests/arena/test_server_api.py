@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sqlite3
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -13,6 +14,7 @@ from flask import Flask
 from flask.testing import FlaskClient
 
 from arena.server.app import create_app, service_of
+from arena.server.store import DATABASE_NAME, MIGRATIONS
 from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fix, keyed_config
 
 
@@ -110,7 +112,12 @@ def test_an_arena_key_closes_robots_without_their_own_key(tmp_path: Path) -> Non
 
 
 def test_unknown_markers_are_404(client: FlaskClient) -> None:
-    for url in ("/api/tracking/42/position", "/api/tracking/42/fitness", "/api/tracking/42/trail"):
+    for url in (
+        "/api/tracking/42/position",
+        "/api/tracking/42/fitness",
+        "/api/tracking/42/trail",
+        "/api/robots/42/evaluations",
+    ):
         response = client.get(url)
         assert response.status_code == 404
         assert "42" in response.get_json()["error"]
@@ -178,6 +185,16 @@ def test_malformed_fix_batches_get_400_naming_the_field(
         ("POST", "/api/robots/5/state", b"\xff\xfe", 400),
         ("PUT", "/api/robots/7", b'{"name": 12}', 400),
         ("PUT", "/api/robots/7", b'{"name": "' + b"x" * 100 + b'"}', 400),
+        ("GET", "/api/robots/abc/evaluations", None, 400),
+        ("GET", "/api/robots/-3/evaluations", None, 400),
+        ("GET", "/api/robots/99999999999/evaluations", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=0", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=-1", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=abc", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=1.5", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=10001", None, 400),
+        ("GET", "/api/robots/3/evaluations?limit=99999999999999999999", None, 400),
+        ("POST", "/api/robots/3/evaluations", None, 405),
         ("GET", "/api/tracking/fixes", None, 405),
         ("DELETE", "/api/robots", None, 405),
         ("GET", "/api/nothing-here", None, 404),
@@ -241,5 +258,82 @@ def test_a_restarted_app_keeps_trails_windows_and_states(tmp_path: Path) -> None
 
 
 def test_the_store_schema_is_versioned(app: Flask) -> None:
-    assert service_of(app).store.version == 2  # 1: tracking, 2: mating
+    assert service_of(app).store.version == 3  # 1: tracking, 2: mating, 3: window validity
     assert json.loads(json.dumps({"ok": True}))
+
+
+def evaluations(client: FlaskClient, marker: int, query: str = "") -> Any:
+    response = client.get(f"/api/robots/{marker}/evaluations{query}")
+    assert response.status_code == 200, response.get_json()
+    return response.get_json()
+
+
+def test_evaluations_list_every_window_of_a_robots_life_and_survive_a_restart(
+    tmp_path: Path,
+) -> None:
+    config = keyed_config(tmp_path)
+    app = create_app(config)
+    client = app.test_client()
+    try:
+        first = evaluations(client, 3)
+        assert first["marker"] == 3 and first["total"] == 1
+        assert [w["open"] for w in first["windows"]] == [True]
+        assert first["windows"][0]["valid"] is False  # never seen yet
+        push(client, fix(3, 0.5, 1.0, 100.0))
+        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+        walk(client, 3, 100.1, 0.5, 30, 0.01)
+        push(client, *[fix(3, 0.79, 1.0, 103.1 + 0.1 * i) for i in range(5)])
+        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+        push(client, *[fix(3, 2.5, 1.0, 103.6 + 0.01 * i) for i in range(30)])
+        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+    finally:
+        service_of(app).close()
+
+    again = create_app(config)
+    try:
+        body = evaluations(again.test_client(), 3)
+        assert body["total"] == 4
+        windows = body["windows"]
+        assert [w["index"] for w in windows] == [1, 2, 3, 4]
+        assert [w["open"] for w in windows] == [False, False, False, True]
+        assert [w["valid"] for w in windows[:3]] == [True, True, False]
+        walked = windows[1]
+        assert walked["start"] == pytest.approx(100.0) and walked["end"] == pytest.approx(103.5)
+        assert walked["duration"] == pytest.approx(3.5)
+        assert walked["displacement"] == pytest.approx(0.29, abs=1e-9)
+        assert walked["path"] == pytest.approx(0.29, abs=0.02)
+        assert walked["speed"] == pytest.approx(0.29 / 3.5)
+        assert walked["online_fitness"] > 0.29 and walked["reason"] is None
+        assert "tracking jump" in windows[2]["reason"]
+        assert windows[2]["start"] == pytest.approx(103.5)
+        assert windows[3]["end"] is None and windows[3]["start"] == windows[2]["end"]
+        newest = evaluations(again.test_client(), 3, "?limit=2")
+        assert newest["total"] == 4
+        assert [w["index"] for w in newest["windows"]] == [3, 4]
+        assert newest["windows"] == windows[2:]
+        assert evaluations(again.test_client(), 5)["total"] == 1  # configured, never seen
+    finally:
+        service_of(again).close()
+
+
+def test_windows_closed_before_schema_3_have_no_validity(tmp_path: Path) -> None:
+    database = sqlite3.connect(tmp_path / DATABASE_NAME)
+    for migration in MIGRATIONS[:2]:
+        database.executescript(migration)
+    database.executescript(
+        "INSERT INTO robots (marker, created_t) VALUES (3, 0);"
+        "INSERT INTO evaluations (marker, start_t, start_path, end_t, displacement, path, "
+        "duration, speed, online) VALUES (3, 0, 0, 10, 0.1, 0.2, 10, 0.01, 0.7);"
+        "INSERT INTO evaluations (marker, start_t, start_path) VALUES (3, 10, 0.2);"
+        "PRAGMA user_version = 2;"
+    )
+    database.close()
+    app = create_app(keyed_config(tmp_path))
+    try:
+        windows = evaluations(app.test_client(), 3)["windows"]
+        assert windows[0]["valid"] is None and windows[0]["reason"] is None
+        assert windows[0]["displacement"] == 0.1 and windows[0]["online_fitness"] == 0.7
+        assert windows[1]["open"] is True
+    finally:
+        service_of(app).close()
+

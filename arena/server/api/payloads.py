@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from arena.server.tracker import Position, RobotView
+from arena.server.store import EvaluationRow
+from arena.server.tracker import Evaluations, Position, RobotView
 from arena.server.trails import DirectedFitness, FitnessReport, Window
 
 
@@ -81,3 +82,46 @@ def robot_json(view: RobotView) -> dict[str, Any]:
         "position": None if view.position is None else position_json(view.position),
         "fitness": fitness_json(view.report),
     }
+
+
+def _closed_json(index: int, row: EvaluationRow) -> dict[str, Any]:
+    return {
+        "index": index,
+        "start": row.window.t,
+        "end": row.end_t,
+        "duration": row.duration,
+        "displacement": row.displacement,
+        "path": row.path,
+        "speed": row.speed,
+        "online_fitness": row.online,
+        "valid": row.valid,
+        "reason": row.reason,
+        "open": False,
+    }
+
+
+def _open_json(index: int, report: FitnessReport) -> dict[str, Any]:
+    return {
+        "index": index,
+        "start": report.start,
+        "end": None,
+        "duration": report.duration,
+        "displacement": report.displacement,
+        "path": report.path,
+        "speed": report.speed,
+        "online_fitness": report.online.fitness,
+        "valid": report.valid,
+        "reason": report.reason,
+        "open": True,
+    }
+
+
+def evaluations_json(marker: int, found: Evaluations) -> dict[str, Any]:
+    """A robot's windows, oldest first, numbered 1.. over its life; the open one last."""
+    shown = len(found.closed) + (found.open is not None)
+    first = found.total - shown + 1
+    windows = [_closed_json(first + i, row) for i, row in enumerate(found.closed)]
+    if found.open is not None:
+        windows.append(_open_json(found.total, found.open))
+    return {"marker": marker, "total": found.total, "windows": windows}
+

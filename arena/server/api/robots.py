@@ -6,14 +6,16 @@ from flask import Blueprint, Response, jsonify, request
 
 from arena.server.api.context import require_admin, require_robot, service
 from arena.server.api.errors import ApiError
-from arena.server.api.payloads import decimate, robot_json
-from arena.server.api.validation import json_object, parse_marker, text
+from arena.server.api.payloads import decimate, evaluations_json, robot_json
+from arena.server.api.validation import json_object, parse_marker, query_integer, text
 from arena.server.auth import hash_key
-from arena.server.tracker import LIFE_STATES
+from arena.server.tracker import LIFE_STATES, UnknownRobotError
 
 MAX_NAME = 64
 MAX_KEY = 256
 TRAIL_POINTS_PER_ROBOT = 500
+DEFAULT_EVALUATIONS = 1000
+MAX_EVALUATIONS = 10_000
 
 robots = Blueprint("robots", __name__, url_prefix="/api")
 
@@ -34,6 +36,20 @@ def trails() -> Response:
         points = decimate(tracker.trail(view.marker), TRAIL_POINTS_PER_ROBOT)
         result[str(view.marker)] = [[p[1], p[2]] for p in points]
     return jsonify(trails=result)
+
+
+@robots.get("/robots/<marker_text>/evaluations")
+def evaluations(marker_text: str) -> Response:
+    """The robot's evaluation windows over its life with their fitness (?limit=, newest)."""
+    marker = parse_marker(marker_text)
+    limit = query_integer(request.args, "limit", 1, MAX_EVALUATIONS)
+    try:
+        found = service().tracker.evaluations(
+            marker, DEFAULT_EVALUATIONS if limit is None else limit
+        )
+    except UnknownRobotError as exc:
+        raise ApiError(404, str(exc)) from exc
+    return jsonify(evaluations_json(marker, found))
 
 
 @robots.post("/robots/<marker_text>/state")

@@ -83,3 +83,13 @@ def query_number(args: Mapping[str, str], name: str, low: float, high: float) ->
     except ValueError as exc:
         raise ApiError(400, f"{name}: must be a number, got {raw[:40]!r}") from exc
     return number(value, name, low, high)
+
+
+def query_integer(args: Mapping[str, str], name: str, low: int, high: int) -> int | None:
+    """An optional decimal integer within [low, high] from the query string."""
+    raw = args.get(name)
+    if raw is None:
+        return None
+    if not raw.isascii() or not raw.isdigit() or len(raw) > 10:
+        raise ApiError(400, f"{name}: must be an integer {low}..{high}, got {raw[:40]!r}")
+    return integer(int(raw), name, low, high)
