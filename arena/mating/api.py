@@ -1,4 +1,4 @@
-"""/api/mating/offers, /api/offspring[/<id>[/build.zip]], /api/reproduction[/stop|/start]."""
+"""/api/mating/offers, /api/offspring[/<id>[/genome.json|/build.zip]], /api/reproduction."""
 
 from __future__ import annotations
 
@@ -103,6 +103,13 @@ def get_offspring(child_id: int) -> Response:
         lineage=genome.get("lineage"),
         parent_offers=[_parent(h) for h in halves],
     )
+
+
+@mating.get("/offspring/<int:child_id>/genome.json")
+def get_genome(child_id: int) -> Response:
+    """The child's genome as stored, byte for byte: the file a robot's [mating] genome names."""
+    row, _ = _child(child_id)
+    return Response(row.genome, mimetype="application/json")
 
 
 def _marker(child_id: int) -> int:

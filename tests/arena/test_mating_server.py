@@ -199,6 +199,13 @@ def test_offspring_lookup_and_build_pack(client: FlaskClient) -> None:
             child = answer["offspring"]
             break
     assert child is not None
+    genome = client.get(f"/api/offspring/{child}/genome.json")
+    assert genome.status_code == 200 and genome.mimetype == "application/json"
+    stored = service_of(client.application).mating
+    assert stored is not None
+    found = stored.child(child)
+    assert found is not None and genome.get_data(as_text=True) == found[0].genome
+    assert client.get("/api/offspring/999/genome.json").status_code == 404
     assert client.get(f"/api/offspring/{child}/build.zip?marker=99").status_code == 400
     response = client.get(f"/api/offspring/{child}/build.zip?marker=7")
     try:
