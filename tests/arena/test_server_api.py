@@ -14,6 +14,7 @@ from flask import Flask
 from flask.testing import FlaskClient
 
 from arena.server.app import create_app, service_of
+from arena.server.config import ArenaGeometry
 from arena.server.store import DATABASE_NAME, MIGRATIONS
 from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fix, keyed_config
 
@@ -337,3 +338,15 @@ def test_windows_closed_before_schema_3_have_no_validity(tmp_path: Path) -> None
     finally:
         service_of(app).close()
 
+
+def test_the_arena_route_gives_the_configured_floor_and_mating_area(tmp_path: Path) -> None:
+    arena = ArenaGeometry(size_x=4.0, size_y=3.0, mating_x=3.9, mating_y=0.1, mating_radius=0.5)
+    app = create_app(keyed_config(tmp_path, arena=arena))
+    try:
+        assert app.test_client().get("/api/arena").get_json() == {
+            "size_x": 4.0,
+            "size_y": 3.0,
+            "mating_area": {"x": 3.9, "y": 0.1, "radius": 0.5},
+        }
+    finally:
+        service_of(app).close()

@@ -1,4 +1,4 @@
-"""One mating area: arena.toml's defaults, the docs and the twin agree."""
+"""One mating area: arena.toml's defaults, the docs, the dashboard's route and the twin agree."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
+from arena.server.app import create_app, service_of
 from arena.server.config import ServerConfig, parse_config
 from sim.life import FERTILE_RADIUS_M, FERTILE_THRESHOLD, MATING_AREA_STARTS, life_light
 from sim.world import ARENA_LEDS
@@ -31,6 +32,15 @@ def test_the_arena_config_and_its_docs_default_to_the_floor_plan() -> None:
         "mating_y_m": MATING_AREA.y,
         "mating_radius_m": MATING_AREA.radius,
     }
+
+
+def test_the_dashboard_is_served_the_floor_plan_by_default(tmp_path: Path) -> None:
+    app = create_app(ServerConfig(data_dir=tmp_path, legacy_port=None))
+    try:
+        area = app.test_client().get("/api/arena").get_json()["mating_area"]
+    finally:
+        service_of(app).close()
+    assert area == {"x": MATING_AREA.x, "y": MATING_AREA.y, "radius": MATING_AREA.radius}
 
 
 def test_the_twins_walls_leds_and_fertility_use_the_floor_plan() -> None:

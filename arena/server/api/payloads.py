@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from arena.floor_plan import MatingArea
+from arena.server.config import ArenaGeometry
 from arena.server.store import EvaluationRow
 from arena.server.tracker import Evaluations, Position, RobotView
 from arena.server.trails import DirectedFitness, FitnessReport, Window
@@ -125,3 +127,16 @@ def evaluations_json(marker: int, found: Evaluations) -> dict[str, Any]:
         windows.append(_open_json(found.total, found.open))
     return {"marker": marker, "total": found.total, "windows": windows}
 
+
+def mating_area_json(area: MatingArea) -> dict[str, Any]:
+    """The mating area's disc (m)."""
+    return {"x": area.x, "y": area.y, "radius": area.radius}
+
+
+def arena_json(arena: ArenaGeometry) -> dict[str, Any]:
+    """The floor's size and the mating area (m), as arena.toml set them."""
+    return {
+        "size_x": arena.size_x,
+        "size_y": arena.size_y,
+        "mating_area": mating_area_json(arena.mating_area),
+    }

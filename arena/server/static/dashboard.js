@@ -1,140 +1,83 @@
-// The arena dashboard: polls /api/robots every 200 ms and /api/trails every second,
-// and draws the floor (x to the right, y up, metres), robots, trails and the mating corner.
+// The arena dashboard: reads the floor from /api/arena, then polls /api/robots every 200 ms,
+// /api/trails every second, the selected robot's windows and the offspring every 2 s.
 "use strict";
 
-(function () {
-  const SVG = "http://www.w3.org/2000/svg";
-  const ROBOT_PERIOD_MS = 200;
-  const TRAIL_PERIOD_MS = 1000;
-  const PAD = 20;
-  const PX_PER_M = 250;
-  const STATES = ["learning", "evaluating", "fertile", "mating", "cooldown"];
-  const TRAIL_COLOURS = ["#f94", "#4af", "#fd4", "#c6f", "#6f9", "#f6a", "#9cf", "#fc9"];
+import { poll, request } from "./api.js";
+import { escapeHtml, fixed } from "./elements.js";
+import { ArenaMap } from "./map.js";
+import { EvaluationsView } from "./evaluations.js";
+import { ReproductionView } from "./reproduction.js";
 
-  const svg = document.getElementById("arena");
-  const sizeX = parseFloat(svg.dataset.sizeX);
-  const sizeY = parseFloat(svg.dataset.sizeY);
-  const status = document.getElementById("status");
-  const robotsLayer = document.getElementById("robots-layer");
-  const trailsLayer = document.getElementById("trails");
-  const tbody = document.querySelector("#robots tbody");
-  let polls = 0;
+const ROBOT_PERIOD_MS = 200;
+const TRAIL_PERIOD_MS = 1000;
+const SLOW_PERIOD_MS = 2000;
 
-  function sx(x) { return PAD + x * PX_PER_M; }
-  function sy(y) { return PAD + (sizeY - y) * PX_PER_M; }
+const status = document.getElementById("status");
+const tbody = document.querySelector("#robots tbody");
+const evaluations = new EvaluationsView(document.getElementById("evaluations"));
+const reproduction = new ReproductionView(document.getElementById("reproduction"));
+let robots = [];
+let selected = null;
+let polls = 0;
 
-  function make(tag, attrs, parent) {
-    const el = document.createElementNS(SVG, tag);
-    for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, v);
-    if (parent) parent.appendChild(el);
-    return el;
+function stale(text) {
+  status.textContent = text;
+  status.classList.add("stale");
+}
+
+function row(robot) {
+  const p = robot.position, f = robot.fitness;
+  const chosen = robot.marker === selected ? ' class="selected"' : "";
+  return `<tr data-marker="${robot.marker}"${chosen}><td>${robot.marker}</td>` +
+    `<td class="name">${escapeHtml(robot.name || "")}</td>` +
+    `<td>${escapeHtml(robot.state || "")}</td>` +
+    `<td>${p ? p.x.toFixed(3) : ""}</td><td>${p ? p.y.toFixed(3) : ""}</td>` +
+    `<td>${p ? (p.heading * 180 / Math.PI).toFixed(0) : ""}</td>` +
+    `<td>${fixed(f.path, 3)}</td><td>${fixed(f.displacement, 3)}</td>` +
+    `<td>${fixed(f.online.fitness, 3)}</td><td>${p ? p.age.toFixed(1) : ""}</td></tr>`;
+}
+
+function select(marker) {
+  selected = marker;
+  evaluations.select(marker, robots.find((r) => r.marker === marker));
+  request(`/api/robots/${marker}/evaluations`)
+    .then((data) => { if (selected === marker) evaluations.draw(data); })
+    .catch((error) => evaluations.failed(error));
+}
+
+function clicked(event) {
+  const target = event.target.closest("[data-marker]");
+  if (target) select(parseInt(target.dataset.marker, 10));
+}
+
+async function start() {
+  let arena;
+  try {
+    arena = await request("/api/arena");
+  } catch (error) {
+    stale(`cannot read the arena: ${error.message}`);
+    setTimeout(start, SLOW_PERIOD_MS);
+    return;
   }
-
-  function drawFloor() {
-    const w = sizeX * PX_PER_M, h = sizeY * PX_PER_M;
-    svg.setAttribute("viewBox", `0 0 ${w + 2 * PAD} ${h + 2 * PAD}`);
-    const floor = document.getElementById("floor");
-    make("rect", { class: "floor", x: PAD, y: PAD, width: w, height: h }, floor);
-    for (let x = 0.5; x < sizeX; x += 0.5) {
-      make("line", { class: "grid", x1: sx(x), y1: sy(0), x2: sx(x), y2: sy(sizeY) }, floor);
-    }
-    for (let y = 0.5; y < sizeY; y += 0.5) {
-      make("line", { class: "grid", x1: sx(0), y1: sy(y), x2: sx(sizeX), y2: sy(y) }, floor);
-    }
-    make("circle", {
-      class: "mating", id: "mating-corner",
-      cx: sx(parseFloat(svg.dataset.matingX)), cy: sy(parseFloat(svg.dataset.matingY)),
-      r: parseFloat(svg.dataset.matingRadius) * PX_PER_M,
-    }, floor);
-  }
-
-  function stateClass(state) {
-    return "state-" + (STATES.includes(state) ? state : "unknown");
-  }
-
-  function label(robot) {
-    return robot.name ? `${robot.marker} ${robot.name}` : `${robot.marker}`;
-  }
-
-  function robotGroup(marker) {
-    let g = robotsLayer.querySelector(`g.robot[data-marker="${marker}"]`);
-    if (!g) {
-      g = make("g", { class: "robot", "data-marker": marker }, robotsLayer);
-      make("circle", { r: 12 }, g);
-      make("line", { x1: 0, y1: 0, x2: 22, y2: 0 }, g);
-      make("text", { x: 14, y: -12 }, g);
-    }
-    return g;
-  }
-
-  function fixed(value, digits) {
-    return value === null || value === undefined ? "" : value.toFixed(digits);
-  }
-
-  function drawRobots(data) {
-    const seen = new Set();
-    const rows = [];
-    for (const robot of data.robots) {
-      seen.add(String(robot.marker));
-      const p = robot.position;
-      const f = robot.fitness;
-      rows.push(`<tr data-marker="${robot.marker}"><td>${robot.marker}</td>` +
-        `<td class="name">${escapeHtml(robot.name || "")}</td>` +
-        `<td>${escapeHtml(robot.state || "")}</td>` +
-        `<td>${p ? p.x.toFixed(3) : ""}</td><td>${p ? p.y.toFixed(3) : ""}</td>` +
-        `<td>${p ? (p.heading * 180 / Math.PI).toFixed(0) : ""}</td>` +
-        `<td>${fixed(f.path, 3)}</td><td>${fixed(f.displacement, 3)}</td>` +
-        `<td>${fixed(f.online.fitness, 3)}</td><td>${p ? p.age.toFixed(1) : ""}</td></tr>`);
-      if (!p) continue;
-      const g = robotGroup(robot.marker);
-      g.setAttribute("data-x", p.x);
-      g.setAttribute("data-y", p.y);
-      g.setAttribute("data-name", robot.name || "");
-      g.setAttribute("data-state", robot.state || "");
-      const deg = -p.heading * 180 / Math.PI;
-      g.setAttribute("transform", `translate(${sx(p.x)},${sy(p.y)})`);
-      g.querySelector("circle").setAttribute("class", stateClass(robot.state));
-      g.querySelector("line").setAttribute("transform", `rotate(${deg})`);
-      g.querySelector("text").textContent = label(robot);
-      g.style.opacity = p.age > 2 ? 0.4 : 1;
-    }
-    for (const g of Array.from(robotsLayer.children)) {
-      if (!seen.has(g.dataset.marker)) g.remove();
-    }
-    tbody.innerHTML = rows.join("");
-  }
-
-  function escapeHtml(text) {
-    return text.replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`);
-  }
-
-  function drawTrails(data) {
-    trailsLayer.replaceChildren();
-    let i = 0;
-    for (const [marker, points] of Object.entries(data.trails)) {
-      make("polyline", {
-        class: "trail", "data-marker": marker,
-        stroke: TRAIL_COLOURS[i++ % TRAIL_COLOURS.length],
-        points: points.map(([x, y]) => `${sx(x).toFixed(1)},${sy(y).toFixed(1)}`).join(" "),
-      }, trailsLayer);
-    }
-  }
-
-  function poll(url, period, draw) {
-    const next = () => setTimeout(() => poll(url, period, draw), period);
-    fetch(url, { cache: "no-store" })
-      .then((r) => (r.ok ? r.json() : Promise.reject(new Error(r.status))))
-      .then((data) => { draw(data); next(); })
-      .catch(() => { status.textContent = "server unreachable"; status.classList.add("stale"); next(); });
-  }
-
-  drawFloor();
+  const map = new ArenaMap(document.getElementById("arena"), arena);
+  tbody.addEventListener("click", clicked);
+  map.robotsLayer.addEventListener("click", clicked);
+  evaluations.select(null, null);
   poll("/api/robots", ROBOT_PERIOD_MS, (data) => {
-    drawRobots(data);
+    robots = data.robots;
+    map.drawRobots(robots, selected);
+    tbody.innerHTML = robots.map(row).join("");
     polls += 1;
     status.dataset.polls = polls;
     status.classList.remove("stale");
-    status.textContent = `${data.robots.length} robots · live`;
-  });
-  poll("/api/trails", TRAIL_PERIOD_MS, drawTrails);
-})();
+    status.textContent = `${robots.length} robots · live`;
+  }, () => stale("server unreachable"));
+  poll("/api/trails", TRAIL_PERIOD_MS, (data) => map.drawTrails(data.trails), () => {});
+  poll(() => (selected === null ? null : `/api/robots/${selected}/evaluations`), SLOW_PERIOD_MS,
+    (data) => { if (data.marker === selected) evaluations.draw(data); },
+    (error) => evaluations.failed(error));
+  poll("/api/offspring", SLOW_PERIOD_MS, (data) => reproduction.draw(data),
+    (error) => reproduction.failed(error));
+}
+
+start();
