@@ -39,7 +39,8 @@ export class ReproductionView {
 
   showState(status) {
     this.state.textContent = (status.running ? "running" : "stopped") +
-      ` · ${status.offspring} children, ${status.waiting_halves} halves waiting, ` +
+      ` · ${status.offspring} ${status.offspring === 1 ? "child" : "children"}, ` +
+      `${status.waiting_halves} halves waiting, ` +
       `${status.held_pairs} pairs held`;
     this.state.className = status.running ? "running" : "stopped";
     this.state.dataset.running = status.running;
