@@ -23,14 +23,17 @@ def register(subparsers: Any) -> None:
         "serve",
         help="run the tracking and fitness server (HTTP API, dashboard, 2016 TCP protocol)",
         description="Run the arena server. With no config it uses embedded defaults: "
-        "store in ./arena-data, HTTP on 8080, legacy TCP on 7890, no camera.",
+        "store in ./arena-data, HTTP on 8080, no 2016 TCP protocol, no camera.",
     )
     serve.add_argument("--config", type=Path, help="arena.toml (keys, arena size, camera, ...)")
     serve.add_argument("--port", type=int, help="HTTP port (default 8080)")
     serve.add_argument("--host", help="address to listen on (default 0.0.0.0)")
     serve.add_argument("--data", type=Path, help="data folder of the store (default ./arena-data)")
     serve.add_argument(
-        "--legacy-port", type=int, help="port of the 2016 TCP protocol (default 7890; 0 = off)"
+        "--legacy-port",
+        type=int,
+        help="serve the 2016 TCP protocol on this port (the 2016 robots used 7890; default off; "
+        "0 = off)",
     )
     serve.add_argument("--camera", help="camera source (device index, URL, video or folder)")
     serve.add_argument("--calibration", type=Path, help="calibration file for --camera")

@@ -14,7 +14,7 @@ from arena.server.trails import TrailParams
 from firmware.tracking import ARENA_HTTP_PORT
 
 DEFAULT_PORT = ARENA_HTTP_PORT
-DEFAULT_LEGACY_PORT = 7890
+LEGACY_PORT_2016 = 7890  # the 2016 robots' port, when the protocol is asked for
 DEFAULT_DATA_DIR = Path("arena-data")
 LEGACY_UNITS = ("metres", "normalised")
 TIME_SOURCES = ("wall", "fixes")
@@ -26,11 +26,13 @@ class ConfigError(Exception):
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """A robot known in advance: its marker id, name and (optional) own key."""
+    """A robot known in advance: its marker id, name, (optional) own key, and whether it is a
+    2016 robot that may use the keyless TCP protocol while keys are configured."""
 
     marker: int
     name: str | None = None
     key: str | None = None
+    legacy: bool = False
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,7 @@ class ServerConfig:
 
     host: str = "0.0.0.0"
     port: int = DEFAULT_PORT
-    legacy_port: int | None = DEFAULT_LEGACY_PORT
+    legacy_port: int | None = None  # the 2016 protocol is off unless arena.toml asks for it
     data_dir: Path = DEFAULT_DATA_DIR
     admin_key: str | None = None
     arena_key: str | None = None
@@ -78,6 +80,18 @@ class ServerConfig:
     time_source: str = "wall"
     camera: CameraConfig | None = None
     threads: int = 8
+
+    @property
+    def keyed(self) -> bool:
+        """Whether any key is configured (then the keyless 2016 protocol is limited)."""
+        return bool(self.arena_key or self.tracker_key or any(r.key for r in self.robots))
+
+    def legacy_markers(self) -> frozenset[int] | None:
+        """The markers the 2016 protocol may serve: every one (None) when no key is set,
+        else only the robots configured with `legacy = true`."""
+        if not self.keyed:
+            return None
+        return frozenset(r.marker for r in self.robots if r.legacy)
 
     def with_overrides(
         self, port: int | None = None, data_dir: Path | None = None, host: str | None = None
@@ -144,7 +158,11 @@ def _robots(data: Mapping[str, Any], where: str) -> tuple[RobotConfig, ...]:
             raise ConfigError(f"{here}: marker must be an integer 0..2^31-1, got {marker!r}")
         if marker in robots:
             raise ConfigError(f"{here}: marker {marker} is listed twice")
-        robots[marker] = RobotConfig(marker, _text(entry, "name", here), _text(entry, "key", here))
+        legacy = entry.get("legacy", False)
+        if not isinstance(legacy, bool):
+            raise ConfigError(f"{here}: legacy must be true or false, got {legacy!r}")
+        name, key = _text(entry, "name", here), _text(entry, "key", here)
+        robots[marker] = RobotConfig(marker, name, key, legacy)
     return tuple(robots.values())
 
 
@@ -162,7 +180,7 @@ KNOWN_KEYS: dict[str, tuple[str, ...]] = {
         "time_source",
     ),
     "camera": ("source", "calibration", "marker_height_m"),
-    "robots": ("marker", "name", "key"),
+    "robots": ("marker", "name", "key", "legacy"),
 }
 
 
@@ -213,7 +231,7 @@ def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfi
     tracking = _table(data, "tracking", where)
     camera_table = _table(data, "camera", where)
     defaults = ServerConfig()
-    legacy = _port(server, "legacy_tcp_port", DEFAULT_LEGACY_PORT, f"{where}: [server]")
+    legacy = _port(server, "legacy_tcp_port", 0, f"{where}: [server]")
     data_dir = _text(server, "data_dir", f"{where}: [server]")
     geometry = _geometry(arena, f"{where}: [arena]")
     tracking_at = f"{where}: [tracking]"

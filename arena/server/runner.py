@@ -38,7 +38,12 @@ class ArenaServer:
             )
             if config.legacy_port is not None:
                 part = f"{config.host}:{config.legacy_port} (legacy TCP)"
-                protocol = LegacyProtocol(self.service.tracker, config.arena, config.legacy_units)
+                protocol = LegacyProtocol(
+                    self.service.tracker,
+                    config.arena,
+                    config.legacy_units,
+                    config.legacy_markers(),
+                )
                 self.legacy = LegacyTcpServer((config.host, config.legacy_port), protocol)
             if config.camera is not None:
                 self.camera = SourcePump(open_camera(config.camera), self.service.tracker)

@@ -5,17 +5,20 @@ from __future__ import annotations
 import contextlib
 import socket
 import struct
+import time
 from collections.abc import Iterator
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 from arena.fix import Fix
-from arena.server.config import ServerConfig
+from arena.server import legacy_tcp
+from arena.server.config import ConfigError, ServerConfig, parse_config
 from arena.server.legacy_tcp import LegacyProtocol, LegacyTcpServer
 from arena.server.tracker import Tracker
 from arena.server.trails import TrailParams
-from tests.waiting import SAFETY_TIMEOUT_S
+from tests.waiting import SAFETY_TIMEOUT_S, wait_until
 
 
 def make_server(units: str = "metres") -> tuple[LegacyTcpServer, Tracker]:
@@ -111,3 +114,82 @@ def test_normalised_units_divide_by_the_arena_size() -> None:
             assert displacement == pytest.approx(0.6 / 3.0)
     finally:
         server.stop()
+
+
+def test_the_2016_protocol_is_off_unless_asked_for(tmp_path: Path) -> None:
+    assert ServerConfig().legacy_port is None
+    assert parse_config({}, "arena.toml", tmp_path).legacy_port is None
+    asked = parse_config({"server": {"legacy_tcp_port": 7890}}, "arena.toml", tmp_path)
+    assert asked.legacy_port == 7890
+
+
+def test_a_keyed_arena_answers_only_its_legacy_robots(tmp_path: Path) -> None:
+    data = {
+        "auth": {"arena_key": "secret"},
+        "robots": [{"marker": 4, "legacy": True}, {"marker": 5, "key": "k5"}],
+    }
+    config = parse_config(data, "arena.toml", tmp_path)
+    assert config.legacy_markers() == frozenset({4})
+    assert ServerConfig().legacy_markers() is None  # no keys: every robot, as in 2016
+    with pytest.raises(ConfigError, match=r"robots\[0\]: legacy must be true or false"):
+        parse_config({"robots": [{"marker": 4, "legacy": "yes"}]}, "arena.toml", tmp_path)
+    tracker = Tracker(replace(config, trail=TrailParams(smoothing_s=0.0, deadband_m=0.0)), None)
+    server = LegacyTcpServer(
+        ("127.0.0.1", 0), LegacyProtocol(tracker, config.arena, "metres", config.legacy_markers())
+    )
+    server.start()
+    try:
+        tracker.ingest([Fix(4, 1.0, 0.5, 0.0, 0.0), Fix(5, 2.0, 0.5, 0.0, 0.0)])
+        with connect(server) as sock:
+            assert ask(sock, 1, 4, reply="!i") == (0,)  # the legacy robot
+            assert ask(sock, 1, 5, reply="!i") == (1,)  # a keyed robot: unknown here
+            assert ask(sock, 3, 5, reply="!ffi") == (0.0, 0.0, 1)
+            assert ask(sock, 2, 5, 1, reply="!fi") == (0.0, 1)
+    finally:
+        server.stop()
+
+
+def _closed(sock: socket.socket) -> bool:
+    try:
+        return sock.recv(1) == b""
+    except ConnectionResetError:
+        return True
+
+
+def test_a_trickling_client_is_cut_off(
+    served: tuple[LegacyTcpServer, Tracker], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(legacy_tcp, "REQUEST_TIMEOUT_S", 0.2)
+    server, _ = served
+    with connect(server) as sock:
+        # A START a byte every 0.5 s: before, each byte renewed a 60 s timeout and the request
+        # was answered; now the request must be whole 0.2 s after its first byte.
+        try:
+            for byte in struct.pack("!ii", 1, 4):
+                sock.sendall(bytes([byte]))
+                time.sleep(0.5)
+        except (BrokenPipeError, ConnectionResetError):
+            pass
+        assert _closed(sock)
+
+
+def test_connections_beyond_the_limit_are_closed_at_once(
+    served: tuple[LegacyTcpServer, Tracker],
+) -> None:
+    server, _ = served
+    with contextlib.ExitStack() as stack:
+        held = [stack.enter_context(connect(server)) for _ in range(legacy_tcp.MAX_CONNECTIONS)]
+        for sock in held:
+            assert ask(sock, 3, 4, reply="!ffi") == (0.0, 0.0, 1)  # each holds a slot now
+        with connect(server) as extra:
+            assert _closed(extra)
+        held[0].close()
+
+        def served_again() -> bool:
+            with connect(server) as sock:
+                try:
+                    return ask(sock, 3, 4, reply="!ffi") == (0.0, 0.0, 1)
+                except (AssertionError, ConnectionResetError):
+                    return False
+
+        wait_until(served_again, "a free slot after one connection closed")
