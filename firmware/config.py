@@ -38,7 +38,7 @@ from firmware.hal.pins import (
 from firmware.hal.servo_calibration import ServoCalibration
 from firmware.tracking import DEFAULT_ARENA_URL
 from genome.body import Body
-from genome.parts import MG90S
+from genome.parts import MG90S, PartType
 
 SERVO_BACKENDS = ("pigpio", "pca9685")
 RGB = ("red", "green", "blue")
@@ -715,7 +715,9 @@ def config_for_body(body: Body, name: str, marker_id: int, **overrides: Any) -> 
     """The config of a robot built from `body`: one servo per active hinge, depth-first.
 
     Channels: PCA9685 channels 0, 1, 2, ... (default backend), or with
-    `servo_backend="pigpio"` the 2016 robot's GPIOs in order (at most 9 hinges).
+    `servo_backend="pigpio"` the 2016 robot's GPIOs in order (at most 9 hinges). The light
+    sensor follows the body: a LightSensor part is a BH1750 on the hat's light connector,
+    without one the robot reads the hat's photocell (PCF8591).
     `overrides` set any other RobotConfig or HardwareConfig field by name.
     """
     hinges = body.active_hinges()
@@ -745,6 +747,10 @@ def config_for_body(body: Body, name: str, marker_id: int, **overrides: Any) -> 
             ServoConfig(ServoCalibration(channel), part.id)
             for channel, part in zip(available, hinges, strict=False)
         )
+    has_light_sensor = any(p.type is PartType.LIGHT_SENSOR for p in body.parts())
+    light = hardware_overrides.setdefault("light", "bh1750" if has_light_sensor else "pcf8591")
+    if light == "bh1750":
+        hardware_overrides.setdefault("light_address", BH1750_ADDRESS)
     hardware = HardwareConfig(**hardware_overrides)
     robot_overrides = {k: v for k, v in overrides.items() if k in robot_fields and k != "hardware"}
     config = RobotConfig(name=name, marker_id=marker_id, hardware=hardware, **robot_overrides)

@@ -26,7 +26,9 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument(
         "--pi", choices=sorted(PI_BOARDS), default=DEFAULT_PI, help="the core's Raspberry Pi"
     )
-    build.add_argument("--name", help="robot name (default: the genome's)")
+    build.add_argument(
+        "--name", help="robot name (default: the genome's own, else the file's stem)"
+    )
     return parser
 
 
@@ -35,7 +37,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         genome = read_genome(args.genome)
-        summary = build_pack(genome, args.out, PackOptions(args.marker, args.pi, args.name))
+        name = args.name or genome.name or Path(args.genome).stem
+        summary = build_pack(genome, args.out, PackOptions(args.marker, args.pi, name))
     except GenomeFileError as err:
         print(err, file=sys.stderr)
         return 2

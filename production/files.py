@@ -15,8 +15,10 @@ from PIL import Image
 
 from firmware.config import RobotConfig, dump_config, parse_config
 from genome.colours import colour_rgb
+from genome.formats import format_genome, parse_text
+from genome.genome import Genome
 from hardware.cad.checks import to_mesh
-from hardware.cad.dims import MARKER_MARGIN, MARKER_SIDE
+from hardware.cad.dims import MARKER_MARGIN, MARKER_SIDE, REFERENCE_MARKER_IDS
 from hardware.cad.model import Piece
 from production.bom import MARKER_DICTIONARY, BomLine, marker_file, stl_path
 from production.plan import UNCOLOURED, Plan, world_transform
@@ -24,6 +26,7 @@ from production.plan import UNCOLOURED, Plan, world_transform
 MARKER_DPI = 300
 _MM_PER_INCH = 25.4
 PREVIEW_FILE = "assembly.glb"
+GENOME_FILE = "genome.json"
 
 
 def _exported(thing: trimesh.Trimesh | trimesh.Scene, file_type: str) -> bytes:
@@ -116,6 +119,14 @@ def bom_csv(lines: list[BomLine]) -> str:
     return buf.getvalue()
 
 
+def genome_text(genome: Genome) -> str:
+    """genome.json text: the canonical JSON genome, checked by reading it back."""
+    text = format_genome(genome, "json")
+    if parse_text(text, "json", GENOME_FILE).genome != genome:
+        raise ValueError(f"{GENOME_FILE} does not read back equal to the genome")
+    return text
+
+
 def config_text(config: RobotConfig) -> str:
     """robot.toml text, checked by reading it back."""
     text = dump_config(config)
@@ -124,12 +135,28 @@ def config_text(config: RobotConfig) -> str:
     return text
 
 
-def marker_image(marker_id: int) -> NDArray[np.uint8]:
-    """The marker at MARKER_DPI: the black square MARKER_SIDE mm inside a white margin."""
-    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, MARKER_DICTIONARY))
-    count = int(dictionary.bytesList.shape[0])
+def _marker_dictionary() -> cv2.aruco.Dictionary:
+    return cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, MARKER_DICTIONARY))
+
+
+def check_marker_id(marker_id: int) -> None:
+    """Refuse an id the dictionary lacks or the arena keeps for its floor reference markers."""
+    count = int(_marker_dictionary().bytesList.shape[0])
     if not 0 <= marker_id < count:
         raise ValueError(f"marker id {marker_id} is not in {MARKER_DICTIONARY} (0..{count - 1})")
+    if marker_id in REFERENCE_MARKER_IDS:
+        ids = f"{REFERENCE_MARKER_IDS[0]}-{REFERENCE_MARKER_IDS[-1]}"
+        raise ValueError(
+            f"marker id {marker_id} is reserved: ids {ids} are the arena floor's reference "
+            "markers, which the tracker never takes for a robot (docs/arena-setup.md); "
+            "give the robot another id"
+        )
+
+
+def marker_image(marker_id: int) -> NDArray[np.uint8]:
+    """The marker at MARKER_DPI: the black square MARKER_SIDE mm inside a white margin."""
+    check_marker_id(marker_id)
+    dictionary = _marker_dictionary()
     side = round(MARKER_SIDE / _MM_PER_INCH * MARKER_DPI)
     margin = round(MARKER_MARGIN / _MM_PER_INCH * MARKER_DPI)
     marker = cv2.aruco.generateImageMarker(dictionary, marker_id, side)

@@ -1,20 +1,30 @@
 """The build pack of a genome: STLs by colour, assembled preview, assembly sheet (HTML and
-PDF), bom.csv, robot.toml and the marker image."""
+PDF), bom.csv, the genome, robot.toml (which names the genome, so the robot mates) and the
+marker image."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-from firmware.config import config_for_body
+from firmware.config import MatingConfig, config_for_body
 from genome.genome import Genome
 from hardware.cad.dims import DEFAULT_PI, MARKER_PAPER
 from production.bom import bill_of_materials, marker_file, print_totals
 from production.drawing import top_view
-from production.files import bom_csv, config_text, write_marker, write_preview, write_stls
+from production.files import (
+    GENOME_FILE,
+    bom_csv,
+    check_marker_id,
+    config_text,
+    genome_text,
+    write_marker,
+    write_preview,
+    write_stls,
+)
 from production.plan import Plan, make_plan
 from production.sheet import sections
 from production.sheet_html import assembly_html
@@ -23,7 +33,7 @@ from production.sheet_pdf import assembly_pdf
 
 @dataclass(frozen=True)
 class PackOptions:
-    """Choices a build pack needs beyond the genome."""
+    """Choices a build pack needs beyond the genome; `name` defaults to the genome's."""
 
     marker_id: int = 0
     board: str = DEFAULT_PI
@@ -42,9 +52,20 @@ class PackSummary:
 
 
 def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) -> PackSummary:
-    """Write the whole build pack of `genome` into `out` (created if needed)."""
-    name = options.name or genome.name or "robot"
-    config = config_for_body(genome.body, name, options.marker_id)
+    """Write the whole build pack of `genome` into `out` (created if needed).
+
+    robot.toml's `[mating] genome` is GENOME_FILE, relative to robot.toml, so it finds the
+    genome beside it both in the pack and where install.sh puts the two. A genome without a
+    name of its own is stored under the robot's.
+    """
+    name = options.name or genome.name
+    if not name:
+        raise ValueError("the genome has no name: name the robot (PackOptions.name, --name)")
+    check_marker_id(options.marker_id)
+    robot_genome = genome if genome.name else replace(genome, name=name)
+    config = config_for_body(
+        genome.body, name, options.marker_id, mating=MatingConfig(genome=Path(GENOME_FILE))
+    )
     channels = [s.calibration.channel for s in config.hardware.servos]
     plan = make_plan(genome.body, name, options.marker_id, options.board, channels)
     out.mkdir(parents=True, exist_ok=True)
@@ -53,6 +74,7 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
     files.append(out / "assembly.glb")
     bom = bill_of_materials(plan)
     (out / "bom.csv").write_text(bom_csv(bom))
+    (out / GENOME_FILE).write_text(genome_text(robot_genome))
     (out / "robot.toml").write_text(config_text(config))
     marker = write_marker(options.marker_id, out)
     totals = print_totals(plan)
@@ -68,7 +90,6 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
         assembly_html(title, intro, outlines, content, marker.name, MARKER_PAPER)
     )
     assembly_pdf(out / "assembly.pdf", title, intro, outlines, content, marker, MARKER_PAPER)
-    files += [out / n for n in ("bom.csv", "robot.toml", "assembly.html", "assembly.pdf")] + [
-        marker
-    ]
+    written = ("bom.csv", GENOME_FILE, "robot.toml", "assembly.html", "assembly.pdf")
+    files += [out / n for n in written] + [marker]
     return PackSummary(plan, tuple(files), bounds, totals.mass_g, totals.time_s)

@@ -120,9 +120,11 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
                 f"{plan.marker_id}) at 100 % on matte paper: the black square must measure "
                 f"{MARKER_SIDE:.0f} mm (the paper square {MARKER_PAPER:.0f} mm); measure it and "
                 f"glue it into the lid's recess. The last page of the PDF is the marker at scale.",
-                "Copy robot.toml to the Pi (docs/build-a-robot.md, docs/robot-setup.md): "
-                "it holds the servo channels in the wiring table's order and marker id "
-                f"{plan.marker_id}.",
+                "Copy the pack to the Pi and install robot.toml with "
+                "`sudo firmware/deploy/install.sh --config robot.toml` (docs/robot-setup.md): "
+                "it holds the servo channels in the wiring table's order, marker id "
+                f"{plan.marker_id} and the light sensor, and names genome.json, the genome "
+                "the robot sends when it mates (installed beside robot.toml).",
             ),
         ),
     ]

@@ -17,6 +17,7 @@ from arena.mating.store import OfferRow, OffspringRow
 from arena.server.api.context import require_admin, service
 from arena.server.api.errors import ApiError
 from arena.server.api.validation import json_object
+from hardware.cad.dims import REFERENCE_MARKER_IDS
 
 MARKER_IDS = range(50)  # DICT_4X4_50, the arena's default marker dictionary
 PACKS_DIR = "build-packs"
@@ -110,9 +111,11 @@ def _marker(child_id: int) -> int:
     if raw is not None:
         if not raw.isdigit() or int(raw) not in MARKER_IDS:
             raise ApiError(400, f"marker: must be an integer 0..{MARKER_IDS[-1]}")
+        if int(raw) in REFERENCE_MARKER_IDS:
+            raise ApiError(400, f"marker: {raw} is one of the floor's reference markers")
         return int(raw)
     used = {view.marker for view in service().tracker.robots()}
-    free = [m for m in MARKER_IDS if m not in used]
+    free = [m for m in MARKER_IDS if m not in used and m not in REFERENCE_MARKER_IDS]
     if not free:
         raise ApiError(409, "marker: every marker id is in use; pass ?marker=N")
     return free[0]

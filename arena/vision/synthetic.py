@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from arena.vision.board import BoardSpec
 from arena.vision.markers import marker_dictionary, marker_modules, square_corners
-from hardware.cad.dims import MARKER_SIDE, MM_PER_M
+from hardware.cad.dims import MARKER_SIDE, MM_PER_M, REFERENCE_MARKER_IDS
 
 ARENA_SIZE = (3.0, 2.2)
 CAMERA_HEIGHT = 2.5
@@ -118,12 +118,13 @@ class SyntheticFrame:
     references: tuple[MarkerPose, ...]
 
 
-def default_references(size: float = 0.10, first_id: int = 40) -> tuple[MarkerPose, ...]:
-    """Four floor reference markers near the arena's corners, top edges toward +y."""
+def default_references(size: float = 0.10) -> tuple[MarkerPose, ...]:
+    """The four floor reference markers near the arena's corners, top edges toward +y."""
     w, h = ARENA_SIZE
     spots = [(0.15, 0.15), (w - 0.15, 0.15), (w - 0.15, h - 0.15), (0.15, h - 0.15)]
     return tuple(
-        MarkerPose(first_id + i, x, y, math.pi / 2, 0.0, size) for i, (x, y) in enumerate(spots)
+        MarkerPose(marker, x, y, math.pi / 2, 0.0, size)
+        for marker, (x, y) in zip(REFERENCE_MARKER_IDS, spots, strict=True)
     )
 
 

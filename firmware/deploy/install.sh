@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install the Triangle of Life firmware on Raspberry Pi OS Bookworm (run as root from the repo).
 #   sudo firmware/deploy/install.sh [--config robot.toml] [--user pi]
+# --config installs robot.toml as /etc/tol-firmware/robot.toml, with the genome it names.
 # Enables I2C, installs pigpiod (except on a Pi 5, where servos go through a PCA9685),
 # makes /opt/tol-firmware/venv with only the robot's dependencies (.[robot]), and installs
 # the systemd units tol-firmware.service and tol-watchdog.service.
@@ -46,6 +47,13 @@ python3 -m venv "$PREFIX/venv"
 
 if [[ -n "$CONFIG" ]]; then
   install -m 0644 -o "$RUN_USER" "$CONFIG" "$ETC/robot.toml"
+  # The robot's genome ([mating] genome): a relative path is relative to robot.toml, so a
+  # build pack's genome.json goes beside it here.
+  GENOME="$(python3 -c 'import sys, tomllib
+print(tomllib.load(open(sys.argv[1], "rb")).get("mating", {}).get("genome", ""))' "$CONFIG")"
+  if [[ -n "$GENOME" && "$GENOME" != /* ]]; then
+    install -D -m 0644 -o "$RUN_USER" "$(dirname "$CONFIG")/$GENOME" "$ETC/$GENOME"
+  fi
 elif [[ ! -f "$ETC/robot.toml" ]]; then
   echo "no $ETC/robot.toml yet: copy robot.toml from the robot's build pack there" >&2
 fi

@@ -125,6 +125,9 @@ MARKER_SIDE = 70.0
 MARKER_MARGIN = 5.0
 MARKER_PAPER = MARKER_SIDE + 2 * MARKER_MARGIN
 MARKER_RECESS_DEPTH = 0.8
+# The arena's floor reference markers (docs/arena-setup.md): the tracker takes these ids for
+# the floor frame and never as robots, so no robot may wear one.
+REFERENCE_MARKER_IDS = (40, 41, 42, 43)
 
 # --- Sensors ------------------------------------------------------------------------------
 SENSOR_WALL = 1.6

@@ -82,7 +82,7 @@ def test_random_robot_with_every_part_type(tmp_path: Path) -> None:
         types = {p.type for p in genome.body.parts()}
         if PartType.PARAMETRIC_JOINT in types and len(types) >= 4:
             break
-    summary = build_pack(genome, tmp_path)
+    summary = build_pack(genome, tmp_path, PackOptions(name="random30"))
     _check_pack(summary, tmp_path)
 
 
