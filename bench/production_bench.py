@@ -16,7 +16,7 @@ import numpy as np
 from genome.formats import read_genome
 from genome.genome import Genome
 from genome.variation import VariationConfig, random_genome
-from production.pack import build_pack
+from production.pack import PackOptions, build_pack
 
 SPIDER_TARGET_S = 3.0
 
@@ -27,7 +27,7 @@ def pack_seconds(genome: Genome, repeats: int = 3) -> float:
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
-            build_pack(genome, Path(tmp))
+            build_pack(genome, Path(tmp), PackOptions(name=genome.name or "random"))
             times.append(time.perf_counter() - start)
     return statistics.median(times)
 
