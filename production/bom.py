@@ -1,11 +1,10 @@
 """The bill of materials and the print estimates of a plan.
 
-Filament model: a piece's surface area times SHELL_MM (two 0.4 mm perimeters; top and bottom
-skins of four 0.2 mm layers are about as thick) is solid shell, capped at the piece's volume;
-the rest of the volume is filled at INFILL. Mass = extruded volume x PLA density. Time =
-extruded volume / an effective volumetric rate that includes travel and layer changes
-(EFFECTIVE_RATE_MM3_S, what a stock bed-slinger with a 0.4 mm nozzle averages at 0.2 mm
-layers; a fast printer halves the time).
+Filament: the layer model of production/filament.py (what Slic3r extrudes with the pack's
+slic3r.ini; within 10 % of Slic3r's own figure, tests/production). Mass = extruded volume x
+PLA density. Time = extruded volume / an effective volumetric rate that includes travel and
+layer changes (EFFECTIVE_RATE_MM3_S, what a stock bed-slinger with a 0.4 mm nozzle averages at
+0.2 mm layers; a fast printer halves the time).
 """
 
 from __future__ import annotations
@@ -13,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from genome.parts import MG90S, PartType
-from hardware.cad.checks import to_mesh
 from hardware.cad.dims import (
     BATTERY,
     HINGE_PIN_LENGTH,
@@ -23,11 +21,10 @@ from hardware.cad.dims import (
     SCREW_LENGTH,
 )
 from hardware.cad.model import Piece
+from production.filament import extruded_mm3
 from production.plan import UNCOLOURED, Plan, PrintedItem
 
 PLA_DENSITY_G_MM3 = 1.24e-3  # 1.24 g/cm3
-SHELL_MM = 0.8
-INFILL = 0.20
 EFFECTIVE_RATE_MM3_S = 6.0
 LID_SCREWS = 4
 MARKER_DICTIONARY = "DICT_4X4_50"
@@ -45,10 +42,8 @@ class Estimate:
 
 def estimate_piece(piece: Piece) -> Estimate:
     """The filament model applied to one piece."""
-    mesh = to_mesh(piece.solid)
-    volume = float(mesh.volume)
-    shell = min(volume, float(mesh.area) * SHELL_MM)
-    extruded = shell + INFILL * (volume - shell)
+    volume = float(piece.solid.volume())
+    extruded = extruded_mm3(piece)
     return Estimate(volume, extruded, extruded * PLA_DENSITY_G_MM3, extruded / EFFECTIVE_RATE_MM3_S)
 
 

@@ -26,6 +26,7 @@ from production.files import (
     write_stls,
 )
 from production.plan import Plan, make_plan
+from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 from production.sheet import sections
 from production.sheet_html import assembly_html
 from production.sheet_pdf import assembly_pdf
@@ -74,6 +75,7 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
     files.append(out / "assembly.glb")
     bom = bill_of_materials(plan)
     (out / "bom.csv").write_text(bom_csv(bom))
+    (out / SLICER_CONFIG_FILE).write_text(PRINT_SETTINGS.slicer_config())
     (out / GENOME_FILE).write_text(genome_text(robot_genome))
     (out / "robot.toml").write_text(config_text(config))
     marker = write_marker(options.marker_id, out)
@@ -90,6 +92,13 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
         assembly_html(title, intro, outlines, content, marker.name, MARKER_PAPER)
     )
     assembly_pdf(out / "assembly.pdf", title, intro, outlines, content, marker, MARKER_PAPER)
-    written = ("bom.csv", GENOME_FILE, "robot.toml", "assembly.html", "assembly.pdf")
+    written = (
+        "bom.csv",
+        SLICER_CONFIG_FILE,
+        GENOME_FILE,
+        "robot.toml",
+        "assembly.html",
+        "assembly.pdf",
+    )
     files += [out / n for n in written] + [marker]
     return PackSummary(plan, tuple(files), bounds, totals.mass_g, totals.time_s)

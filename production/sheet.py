@@ -8,13 +8,13 @@ from genome.parts import MG90S
 from hardware.cad.dims import CLEARANCE, MARKER_PAPER, MARKER_SIDE
 from production.bom import (
     EFFECTIVE_RATE_MM3_S,
-    INFILL,
     MARKER_DICTIONARY,
     BomLine,
     PrintTotals,
     marker_file,
 )
 from production.plan import Plan
+from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 
 
 @dataclass(frozen=True)
@@ -58,13 +58,14 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
         Section(
             "Printing",
             (
-                f"PLA, 0.4 mm nozzle, 0.2 mm layers, {INFILL * 100:.0f} % infill, 3 perimeters, "
-                f"no supports: every STL is already lying on its printing face. Holes carry "
-                f"{CLEARANCE} mm clearance per side; if a servo or screw does not fit, "
-                f"calibrate the printer's flow rather than scaling the parts.",
-                f"Estimated filament: {totals.mass_g:.0f} g of PLA; print time about "
-                f"{_minutes(totals.time_s)} (volumetric model at {EFFECTIVE_RATE_MM3_S:.0f} "
-                f"mm3/s, see production/bom.py).",
+                f"{PRINT_SETTINGS.words()}: every STL is already lying on its printing face. "
+                f"{SLICER_CONFIG_FILE} holds these settings for Slic3r (PrusaSlicer imports "
+                f"it too). Holes carry {CLEARANCE} mm clearance per side; if a servo or screw "
+                f"does not fit, calibrate the printer's flow rather than scaling the parts.",
+                f"Estimated filament: {totals.mass_g:.0f} g of PLA (a layer-by-layer model of "
+                f"what Slic3r extrudes with {SLICER_CONFIG_FILE}, production/filament.py); "
+                f"print time about {_minutes(totals.time_s)} (volumetric model at "
+                f"{EFFECTIVE_RATE_MM3_S:.0f} mm3/s, see production/bom.py).",
             ),
             table=Table(
                 ("file", "qty", "g each", "time each"),

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import math
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -20,8 +22,10 @@ from genome.parts import PartType
 from genome.variation import VariationConfig, random_genome
 from hardware.cad.checks import BED_MM
 from hardware.cad.dims import MARKER_PAPER
+from production.bom import estimate_piece
 from production.cli import main
 from production.pack import PackOptions, PackSummary, build_pack
+from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 
 BOUNDS_TOLERANCE_MM = 0.01
 
@@ -122,21 +126,33 @@ def test_cli_errors_name_the_place(tmp_path: Path, capsys: pytest.CaptureFixture
 
 
 SLICER = shutil.which("slic3r")
+FILAMENT_USED = re.compile(r"^; filament used = ([0-9.]+)mm", re.MULTILINE)
+FILAMENT_TOLERANCE = 0.10
 
 
 @pytest.mark.skipif(SLICER is None, reason="slic3r is not installed (apt-get install slic3r)")
-def test_a_real_slicer_accepts_the_stls(tmp_path: Path) -> None:
+def test_a_real_slicer_accepts_the_stls_and_agrees_on_filament(tmp_path: Path) -> None:
     summary = build_pack(read_genome("spider9"), tmp_path)
+    config = tmp_path / SLICER_CONFIG_FILE
     for item in summary.plan.items:
-        if item.piece.name in ("ActiveHingeFrame", "FixedBrick"):
+        if item.piece.name in ("ActiveHingeFrame", "FixedBrick", "CoreLid"):
             stl = tmp_path / "blue" / f"{item.piece.name}.stl"
             gcode = tmp_path / f"{item.piece.name}.gcode"
             done = subprocess.run(
-                [str(SLICER), "--no-gui", str(stl), "-o", str(gcode)],
+                [str(SLICER), "--no-gui", "--load", str(config), str(stl), "-o", str(gcode)],
                 capture_output=True,
                 text=True,
                 timeout=120,
                 check=False,
             )
             assert done.returncode == 0, done.stdout + done.stderr
-            assert "G1" in gcode.read_text()
+            text = gcode.read_text()
+            assert "G1" in text
+            # The same filament and settings as the sheet's, read back from the G-code.
+            assert f"; filament_diameter = {PRINT_SETTINGS.filament_mm:g}" in text
+            assert f"; layer_height = {PRINT_SETTINGS.layer_mm:g}" in text
+            found = FILAMENT_USED.search(text)
+            assert found is not None, "slic3r printed no 'filament used'"
+            slic3r_mm3 = float(found.group(1)) * math.pi * (PRINT_SETTINGS.filament_mm / 2) ** 2
+            ours = estimate_piece(item.piece).extruded_mm3
+            assert ours == pytest.approx(slic3r_mm3, rel=FILAMENT_TOLERANCE), item.piece.name
