@@ -53,12 +53,43 @@ class Connection:
     screws: int
 
 
+# A servo's own lead reaches the hat from a hinge fixed straight to the core; a hinge more
+# than one segment out (segment: one connection of the body tree between the core and it)
+# gets an extension lead, the shortest usual length that covers its whole cable route alone.
+OWN_LEAD_SEGMENTS = 1
+EXTENSION_LEADS_MM = (150, 300, 500, 1000, 2000)
+
+
 @dataclass(frozen=True)
 class WiringRow:
-    """An active hinge and the servo-driver channel it is plugged into."""
+    """An active hinge, the servo-driver channel it is plugged into and its lead."""
 
     hinge_id: str
     channel: int
+    segments: int  # connections of the body tree between the core and the hinge
+    route_mm: float  # the cable's way back: through every part's centre to the core's
+    extension_mm: int | None  # the extension lead it needs, None when its own lead reaches
+
+    @property
+    def lead_words(self) -> str:
+        """The lead, in words for the wiring table."""
+        if self.extension_mm is None:
+            return "its own lead"
+        return f"+ {self.extension_mm} mm extension lead"
+
+
+def _wiring_row(hinge_id: str, channel: int, pose_of: dict[str, PartPose]) -> WiringRow:
+    segments, route = 0, 0.0
+    pose = pose_of[hinge_id]
+    while pose.parent_id is not None:
+        parent = pose_of[pose.parent_id]
+        segments += 1
+        route += float(np.linalg.norm(pose.position - parent.position)) * 1000.0
+        pose = parent
+    extension = None
+    if segments > OWN_LEAD_SEGMENTS:
+        extension = next((mm for mm in EXTENSION_LEADS_MM if mm >= route), EXTENSION_LEADS_MM[-1])
+    return WiringRow(hinge_id, channel, segments, route, extension)
 
 
 @dataclass(frozen=True)
@@ -166,7 +197,7 @@ def make_plan(body: Body, name: str, marker_id: int, board: str, channels: list[
     all_poses = tuple(poses(body))
     pose_of = {p.part_id: p for p in all_poses}
     connections = _connections(body, geometry)
-    wiring = tuple(WiringRow(h.id, ch) for h, ch in zip(hinges, channels, strict=True))
+    wiring = tuple(_wiring_row(h.id, ch, pose_of) for h, ch in zip(hinges, channels, strict=True))
     return Plan(
         name,
         body,

@@ -13,7 +13,7 @@ from production.bom import (
     PrintTotals,
     marker_file,
 )
-from production.plan import Plan
+from production.plan import OWN_LEAD_SEGMENTS, Plan
 from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 
 
@@ -46,12 +46,39 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
     out = [
         Section(
             "Bill of materials",
-            ("Printed parts are grouped by colour; each STL is printed 'quantity' times.",),
+            (
+                "Printed parts are grouped by colour; each STL is printed 'quantity' times. "
+                "The hat's own components follow in their own table; bom.csv has every line.",
+            ),
             table=Table(
-                ("category", "item", "qty", "colour", "file", "used by"),
+                ("category", "item", "qty", "colour", "file", "used by", "note"),
                 tuple(
-                    (b.category, b.item, str(b.quantity), b.colour, b.file, " ".join(b.part_ids))
+                    (
+                        b.category,
+                        b.item,
+                        str(b.quantity),
+                        b.colour,
+                        b.file,
+                        " ".join(b.part_ids),
+                        "" if b.category == "printed" else b.note,
+                    )
                     for b in bom
+                    if b.category != "hat"
+                ),
+            ),
+        ),
+        Section(
+            "The hat's components (hardware/hat-pcb)",
+            (
+                "What the hat's KiCad BOM lists (`make hardware` writes it to fab/bom.csv for "
+                "an assembly service): solder jumpers and the test point are copper only.",
+            ),
+            table=Table(
+                ("refs", "qty", "item", "footprint and use"),
+                tuple(
+                    (" ".join(b.part_ids), str(b.quantity), b.item, b.note)
+                    for b in bom
+                    if b.category == "hat"
                 ),
             ),
         ),
@@ -108,10 +135,23 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
             "Wiring: hinge -> servo channel",
             (
                 "Channels follow the active hinges depth-first from the core: the order of "
-                "the brain's outputs and of robot.toml's servos.",
+                "the brain's outputs and of robot.toml's servos. A hinge fixed straight to "
+                f"the core ({OWN_LEAD_SEGMENTS} segment: one connection of the body tree) "
+                "reaches the hat with its own lead; one further out gets the extension lead "
+                "that alone covers its way back through the parts to the core.",
             ),
             table=Table(
-                ("hinge", "channel"), tuple((w.hinge_id, str(w.channel)) for w in plan.wiring)
+                ("hinge", "channel", "segments", "route to the core", "lead"),
+                tuple(
+                    (
+                        w.hinge_id,
+                        str(w.channel),
+                        str(w.segments),
+                        f"{w.route_mm:.0f} mm",
+                        w.lead_words,
+                    )
+                    for w in plan.wiring
+                ),
             ),
         ),
         Section(

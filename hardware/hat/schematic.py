@@ -7,6 +7,7 @@ import uuid
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from hardware.hat.bom import is_bought
 from hardware.hat.circuit import Circuit, Part
 from hardware.hat.sexpr import SExpr, Sym, dumps
 from hardware.hat.symbols import GRID, Symbol, symbol_sexpr
@@ -129,8 +130,7 @@ def _label(net: str, x: float, y: float, left: bool, key: str) -> SExpr:
 
 def _instance(circuit: Circuit, pl: _Placed, root: str) -> list[SExpr]:
     part, sym = pl.part, circuit.symbols[pl.part.symbol]
-    copper_only = part.symbol in ("SolderJumper", "TestPoint", "MountingHole")
-    bom = not (sym.power_flag or copper_only)
+    bom = is_bought(circuit, part)
     board = not sym.power_flag
     footprint = "" if sym.power_flag else "hat:" + circuit.footprint_of(part)
     top = -sym.top - 1.27 if not sym.power_flag else -3.81
