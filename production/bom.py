@@ -209,10 +209,10 @@ def _hat() -> list[BomLine]:
     return [
         BomLine(
             "hat",
-            f"{line.value} ({line.description})",
+            line.value,
             line.quantity,
             part_ids=line.refs,
-            note=f"{line.footprint}" + (f"; {line.note}" if line.note else ""),
+            note=f"{line.description}; {line.footprint}" + (f"; {line.note}" if line.note else ""),
         )
         for line in hat_bom()
     ]

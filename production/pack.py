@@ -1,6 +1,6 @@
 """The build pack of a genome: STLs by colour, assembled preview, assembly sheet (HTML and
-PDF), bom.csv, the genome, robot.toml (which names the genome, so the robot mates) and the
-marker image."""
+PDF, with a picture per build step), bom.csv, slic3r.ini, the genome, robot.toml (which names
+the genome, so the robot mates) and the marker image."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from production.bom import bill_of_materials, marker_file, print_totals
 from production.drawing import top_view
 from production.files import (
     GENOME_FILE,
+    PREVIEW_FILE,
     bom_csv,
     check_marker_id,
     config_text,
@@ -30,6 +31,7 @@ from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 from production.sheet import sections
 from production.sheet_html import assembly_html
 from production.sheet_pdf import assembly_pdf
+from production.step_views import step_picture_path, write_step_pictures
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
     out.mkdir(parents=True, exist_ok=True)
     files = write_stls(plan, out)
     bounds = write_preview(plan, out)
-    files.append(out / "assembly.glb")
+    files.append(out / PREVIEW_FILE)
     bom = bill_of_materials(plan)
     (out / "bom.csv").write_text(bom_csv(bom))
     (out / SLICER_CONFIG_FILE).write_text(PRINT_SETTINGS.slicer_config())
@@ -80,18 +82,22 @@ def build_pack(genome: Genome, out: Path, options: PackOptions = PackOptions()) 
     (out / "robot.toml").write_text(config_text(config))
     marker = write_marker(options.marker_id, out)
     totals = print_totals(plan)
-    outlines = top_view(plan)
+    view = top_view(plan)
     title = f"Build sheet: {name}"
     intro = (
         f"{len(plan.body)} parts, {len(plan.wiring)} servos, "
         f"marker {marker_file(options.marker_id)}; printed parts {totals.mass_g:.0f} g of PLA, "
         f"about {totals.time_s / 3600:.1f} h of printing."
     )
-    content = sections(plan, bom, totals)
+    pictures = write_step_pictures(plan, out)
+    content = sections(plan, bom, totals, tuple(step_picture_path(s.number) for s in plan.steps))
     (out / "assembly.html").write_text(
-        assembly_html(title, intro, outlines, content, marker.name, MARKER_PAPER)
+        assembly_html(title, intro, view, content, marker.name, MARKER_PAPER, PREVIEW_FILE)
     )
-    assembly_pdf(out / "assembly.pdf", title, intro, outlines, content, marker, MARKER_PAPER)
+    assembly_pdf(
+        out / "assembly.pdf", title, intro, view, content, marker, MARKER_PAPER, PREVIEW_FILE
+    )
+    files += pictures
     written = (
         "bom.csv",
         SLICER_CONFIG_FILE,

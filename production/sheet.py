@@ -27,11 +27,13 @@ class Table:
 
 @dataclass(frozen=True)
 class Section:
-    """A titled part of the sheet: paragraphs, then an optional numbered list and table."""
+    """A titled part of the sheet: paragraphs, then an optional numbered list (each item with
+    its picture, a path in the pack, when `pictures` is given) and table."""
 
     title: str
     paragraphs: tuple[str, ...] = ()
     numbered: tuple[str, ...] = ()
+    pictures: tuple[str, ...] = ()
     table: Table | None = None
 
 
@@ -40,8 +42,15 @@ def _minutes(seconds: float) -> str:
     return f"{hours} h {minutes:02d} min"
 
 
-def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Section]:
-    """Every section after the drawing, in reading order."""
+def _what(hat_note: str) -> str:
+    """A hat line's description and footprint, without the per-part uses (bom.csv has them)."""
+    return "; ".join(hat_note.split("; ")[:2])
+
+
+def sections(
+    plan: Plan, bom: list[BomLine], totals: PrintTotals, pictures: tuple[str, ...]
+) -> list[Section]:
+    """Every section after the drawing, in reading order; `pictures` are the build steps'."""
     neutral_us = MG90S.neutral_pulse_us
     out = [
         Section(
@@ -71,12 +80,13 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
             "The hat's components (hardware/hat-pcb)",
             (
                 "What the hat's KiCad BOM lists (`make hardware` writes it to fab/bom.csv for "
-                "an assembly service): solder jumpers and the test point are copper only.",
+                "an assembly service; bom.csv here adds each part's use): solder jumpers and "
+                "the test point are copper only.",
             ),
             table=Table(
-                ("refs", "qty", "item", "footprint and use"),
+                ("refs", "qty", "value", "what, footprint"),
                 tuple(
-                    (" ".join(b.part_ids), str(b.quantity), b.item, b.note)
+                    (" ".join(b.part_ids), str(b.quantity), b.item, _what(b.note))
                     for b in bom
                     if b.category == "hat"
                 ),
@@ -128,8 +138,11 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
                 "hinge, fix its child to the bracket or middle leaf before the bracket goes "
                 "on the horn or the pin goes in). Route each servo cable through the "
                 "connectors' centre holes back to the core, tying it where it crosses a joint.",
+                "Each step's picture shows the robot as built so far from the front right, "
+                "the part the step adds in orange.",
             ),
             numbered=tuple(s.text for s in plan.steps),
+            pictures=pictures,
         ),
         Section(
             "Wiring: hinge -> servo channel",

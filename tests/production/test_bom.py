@@ -88,7 +88,7 @@ def test_the_hats_own_components_are_in_the_bom(tmp_path: Path) -> None:
     refs = sorted(ref for r in hat_rows for ref in r["part_ids"].split())
     assert refs == sorted(p.ref for p in bought)
     for chip in ("PCA9685PW", "MPU-6050", "PCF8591T"):
-        assert any(r["item"].startswith(chip) for r in hat_rows)
+        assert any(r["item"] == chip for r in hat_rows)
     # Copper-only parts are not bought.
     assert not any(ref.startswith(("JP", "TP", "H")) for ref in refs)
     html = (tmp_path / "assembly.html").read_text()

@@ -24,10 +24,16 @@ from hardware.cad.checks import BED_MM
 from hardware.cad.dims import MARKER_PAPER
 from production.bom import estimate_piece
 from production.cli import main
+from production.drawing import top_view
 from production.pack import PackOptions, PackSummary, build_pack
 from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 
 BOUNDS_TOLERANCE_MM = 0.01
+
+
+def _svg_texts(html: str) -> list[str]:
+    svg = html[html.index("<svg") : html.index("</svg>")]
+    return re.findall(r"<text [^>]*>([^<]*)</text>", svg)
 
 
 def _check_pack(summary: PackSummary, out: Path) -> None:
@@ -66,10 +72,12 @@ def _check_pack(summary: PackSummary, out: Path) -> None:
     assert sum(printed.values()) == copies
     servos = [r for r in rows if r["category"] == "servo"]
     assert sum(int(r["quantity"]) for r in servos) == body.count(PartType.ACTIVE_HINGE)
-    # The sheet names every part and every hinge's channel.
+    # The sheet's drawing names every part (by id, or by the step number its caption keys).
     html = (out / "assembly.html").read_text()
-    for part in body.parts():
-        assert f">{part.id}<" in html
+    view = top_view(plan)
+    key = dict(view.numbered)
+    shown = {key.get(int(t[1:]), t) if t.startswith("#") else t for t in _svg_texts(html)}
+    assert {part.id for part in body.parts()} <= shown
     assert (out / "assembly.pdf").read_bytes().startswith(b"%PDF")
     assert summary.mass_g > 0 and summary.time_s > 0
 
