@@ -8,13 +8,13 @@ from genome.parts import MG90S
 from hardware.cad.dims import CLEARANCE, MARKER_PAPER, MARKER_SIDE
 from production.bom import (
     EFFECTIVE_RATE_MM3_S,
-    INFILL,
     MARKER_DICTIONARY,
     BomLine,
     PrintTotals,
     marker_file,
 )
-from production.plan import Plan
+from production.plan import OWN_LEAD_SEGMENTS, Plan
+from production.print_settings import PRINT_SETTINGS, SLICER_CONFIG_FILE
 
 
 @dataclass(frozen=True)
@@ -27,11 +27,13 @@ class Table:
 
 @dataclass(frozen=True)
 class Section:
-    """A titled part of the sheet: paragraphs, then an optional numbered list and table."""
+    """A titled part of the sheet: paragraphs, then an optional numbered list (each item with
+    its picture, a path in the pack, when `pictures` is given) and table."""
 
     title: str
     paragraphs: tuple[str, ...] = ()
     numbered: tuple[str, ...] = ()
+    pictures: tuple[str, ...] = ()
     table: Table | None = None
 
 
@@ -40,31 +42,67 @@ def _minutes(seconds: float) -> str:
     return f"{hours} h {minutes:02d} min"
 
 
-def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Section]:
-    """Every section after the drawing, in reading order."""
+def _what(hat_note: str) -> str:
+    """A hat line's description and footprint, without the per-part uses (bom.csv has them)."""
+    return "; ".join(hat_note.split("; ")[:2])
+
+
+def sections(
+    plan: Plan, bom: list[BomLine], totals: PrintTotals, pictures: tuple[str, ...]
+) -> list[Section]:
+    """Every section after the drawing, in reading order; `pictures` are the build steps'."""
     neutral_us = MG90S.neutral_pulse_us
     out = [
         Section(
             "Bill of materials",
-            ("Printed parts are grouped by colour; each STL is printed 'quantity' times.",),
+            (
+                "Printed parts are grouped by colour; each STL is printed 'quantity' times. "
+                "The hat's own components follow in their own table; bom.csv has every line.",
+            ),
             table=Table(
-                ("category", "item", "qty", "colour", "file", "used by"),
+                ("category", "item", "qty", "colour", "file", "used by", "note"),
                 tuple(
-                    (b.category, b.item, str(b.quantity), b.colour, b.file, " ".join(b.part_ids))
+                    (
+                        b.category,
+                        b.item,
+                        str(b.quantity),
+                        b.colour,
+                        b.file,
+                        " ".join(b.part_ids),
+                        "" if b.category == "printed" else b.note,
+                    )
                     for b in bom
+                    if b.category != "hat"
+                ),
+            ),
+        ),
+        Section(
+            "The hat's components (hardware/hat-pcb)",
+            (
+                "What the hat's KiCad BOM lists (`make hardware` writes it to fab/bom.csv for "
+                "an assembly service; bom.csv here adds each part's use): solder jumpers and "
+                "the test point are copper only.",
+            ),
+            table=Table(
+                ("refs", "qty", "value", "what, footprint"),
+                tuple(
+                    (" ".join(b.part_ids), str(b.quantity), b.item, _what(b.note))
+                    for b in bom
+                    if b.category == "hat"
                 ),
             ),
         ),
         Section(
             "Printing",
             (
-                f"PLA, 0.4 mm nozzle, 0.2 mm layers, {INFILL * 100:.0f} % infill, 3 perimeters, "
-                f"no supports: every STL is already lying on its printing face. Holes carry "
-                f"{CLEARANCE} mm clearance per side; if a servo or screw does not fit, "
-                f"calibrate the printer's flow rather than scaling the parts.",
-                f"Estimated filament: {totals.mass_g:.0f} g of PLA; print time about "
-                f"{_minutes(totals.time_s)} (volumetric model at {EFFECTIVE_RATE_MM3_S:.0f} "
-                f"mm3/s, see production/bom.py).",
+                f"{PRINT_SETTINGS.words()}: every STL is already lying on its printing face. "
+                f"{SLICER_CONFIG_FILE} holds these settings for Slic3r (PrusaSlicer imports "
+                f"it too). Holes carry {CLEARANCE} mm clearance per side; if a servo or screw "
+                f"does not fit, calibrate the printer's flow rather than scaling the parts.",
+                f"Estimated filament: {totals.mass_g:.0f} g of PLA (a layer-by-layer model of "
+                f"what Slic3r extrudes with {SLICER_CONFIG_FILE}, production/filament.py); "
+                f"print time about {_minutes(totals.time_s)} (volumetric model at "
+                f"{EFFECTIVE_RATE_MM3_S:.0f} mm3/s, see production/bom.py).",
             ),
             table=Table(
                 ("file", "qty", "g each", "time each"),
@@ -100,17 +138,33 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
                 "hinge, fix its child to the bracket or middle leaf before the bracket goes "
                 "on the horn or the pin goes in). Route each servo cable through the "
                 "connectors' centre holes back to the core, tying it where it crosses a joint.",
+                "Each step's picture shows the robot as built so far from the front right, "
+                "the part the step adds in orange.",
             ),
             numbered=tuple(s.text for s in plan.steps),
+            pictures=pictures,
         ),
         Section(
             "Wiring: hinge -> servo channel",
             (
                 "Channels follow the active hinges depth-first from the core: the order of "
-                "the brain's outputs and of robot.toml's servos.",
+                "the brain's outputs and of robot.toml's servos. A hinge fixed straight to "
+                f"the core ({OWN_LEAD_SEGMENTS} segment: one connection of the body tree) "
+                "reaches the hat with its own lead; one further out gets the extension lead "
+                "that alone covers its way back through the parts to the core.",
             ),
             table=Table(
-                ("hinge", "channel"), tuple((w.hinge_id, str(w.channel)) for w in plan.wiring)
+                ("hinge", "channel", "segments", "route to the core", "lead"),
+                tuple(
+                    (
+                        w.hinge_id,
+                        str(w.channel),
+                        str(w.segments),
+                        f"{w.route_mm:.0f} mm",
+                        w.lead_words,
+                    )
+                    for w in plan.wiring
+                ),
             ),
         ),
         Section(
@@ -120,9 +174,11 @@ def sections(plan: Plan, bom: list[BomLine], totals: PrintTotals) -> list[Sectio
                 f"{plan.marker_id}) at 100 % on matte paper: the black square must measure "
                 f"{MARKER_SIDE:.0f} mm (the paper square {MARKER_PAPER:.0f} mm); measure it and "
                 f"glue it into the lid's recess. The last page of the PDF is the marker at scale.",
-                "Copy robot.toml to the Pi (docs/build-a-robot.md, docs/robot-setup.md): "
-                "it holds the servo channels in the wiring table's order and marker id "
-                f"{plan.marker_id}.",
+                "Copy the pack to the Pi and install robot.toml with "
+                "`sudo firmware/deploy/install.sh --config robot.toml` (docs/robot-setup.md): "
+                "it holds the servo channels in the wiring table's order, marker id "
+                f"{plan.marker_id} and the light sensor, and names genome.json, the genome "
+                "the robot sends when it mates (installed beside robot.toml).",
             ),
         ),
     ]
