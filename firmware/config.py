@@ -447,7 +447,8 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
         raise mating_table.fail("peers", 'expected a list of "host:port" strings')
     for peer in peers:
         host, _, port_text = peer.rpartition(":")
-        if not host or not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
+        digits = port_text.isascii() and port_text.isdigit() and len(port_text) <= 5
+        if not host or not digits or not 1 <= int(port_text) <= 65535:
             raise mating_table.fail("peers", f'{peer!r} is not "host:port"')
     genome_text = mating_table.raw("genome", None)
     if genome_text is not None and (not isinstance(genome_text, str) or not genome_text):

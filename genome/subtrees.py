@@ -117,7 +117,7 @@ class IdAllocator:
     def _mark(self, part_id: str) -> None:
         self._used.add(part_id)
         letter, digits = part_id[:1], part_id[1:]
-        if digits.isdigit():
+        if digits.isascii() and digits.isdigit() and len(digits) < 10:
             self._next[letter] = max(self._next.get(letter, 0), int(digits) + 1)
 
     def claim(self, part_id: str) -> bool:

@@ -21,6 +21,7 @@ from hardware.cad.dims import REFERENCE_MARKER_IDS
 
 MARKER_IDS = range(50)  # DICT_4X4_50, the arena's default marker dictionary
 PACKS_DIR = "build-packs"
+MAX_SQLITE_INTEGER = 2**63 - 1
 
 mating = Blueprint("mating", __name__, url_prefix="/api")
 _pack_lock = threading.Lock()
@@ -87,6 +88,8 @@ def list_offspring() -> Response:
 
 
 def _child(child_id: int) -> tuple[OffspringRow, list[OfferRow]]:
+    if child_id > MAX_SQLITE_INTEGER:  # SQLite would refuse to look it up (OverflowError)
+        raise ApiError(404, f"offspring {child_id}: no such child")
     found = mating_service().child(child_id)
     if found is None:
         raise ApiError(404, f"offspring {child_id}: no such child")
@@ -116,7 +119,7 @@ def get_genome(child_id: int) -> Response:
 def _marker(child_id: int) -> int:
     raw = request.args.get("marker")
     if raw is not None:
-        if not raw.isdigit() or int(raw) not in MARKER_IDS:
+        if not (raw.isascii() and raw.isdigit()) or len(raw) > 3 or int(raw) not in MARKER_IDS:
             raise ApiError(400, f"marker: must be an integer 0..{MARKER_IDS[-1]}")
         if int(raw) in REFERENCE_MARKER_IDS:
             raise ApiError(400, f"marker: {raw} is one of the floor's reference markers")

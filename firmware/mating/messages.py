@@ -18,7 +18,8 @@ from typing import Any
 
 KINDS = ("hello", "propose", "accept", "commit", "abort")
 HELLO_STATES = ("seeking", "proposing", "reserved", "mating")
-PAIR_RE = re.compile(r"^(\d{1,10})-(\d{1,10})-[0-9a-f]{16}$")
+# ASCII digits only, and the whole string (fullmatch: `$` would let a trailing newline in).
+PAIR_RE = re.compile(r"([0-9]{1,10})-([0-9]{1,10})-[0-9a-f]{16}")
 MAX_ROBOT = 2**31 - 1
 MAX_NAME = 64
 MAX_BODY_TEXT = 16_000
@@ -30,7 +31,7 @@ class MessageError(ValueError):
 
 def pair_robots(pair: str) -> tuple[int, int] | None:
     """(proposer, acceptor) named by a pair id, or None when it is not a pair id."""
-    match = PAIR_RE.match(pair)
+    match = PAIR_RE.fullmatch(pair)
     if match is None:
         return None
     return int(match.group(1)), int(match.group(2))

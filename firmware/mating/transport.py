@@ -35,7 +35,8 @@ Address = tuple[str, int]
 def parse_peer(text: str) -> Address:
     """("host", port) from "host:port"."""
     host, _, port = text.rpartition(":")
-    if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+    digits = port.isascii() and port.isdigit() and len(port) <= 5
+    if not host or not digits or not 1 <= int(port) <= 65535:
         raise ValueError(f'peer {text!r} is not "host:port"')
     return host, int(port)
 

@@ -342,7 +342,7 @@ def _revolve_slot(key: object) -> int | None:
         return None
     if isinstance(key, int):
         return key
-    if isinstance(key, str) and key.isdigit():
+    if isinstance(key, str) and key.isascii() and key.isdigit() and len(key) < 10:
         return int(key)
     return None
 

@@ -219,3 +219,33 @@ def test_offspring_lookup_and_build_pack(client: FlaskClient) -> None:
     assert any(n.endswith("robot.toml") for n in names)
     cached = client.get(f"/api/offspring/{child}/build.zip?marker=7")
     assert cached.data == response.data
+
+
+@pytest.mark.parametrize("child", [2**63, 2**63 - 1, 10**30])
+def test_huge_offspring_ids_are_404_not_500(client: FlaskClient, child: int) -> None:
+    for suffix in ("", "/genome.json", "/build.zip"):
+        assert client.get(f"/api/offspring/{child}{suffix}").status_code == 404
+
+
+def test_a_marker_in_other_digits_is_400(client: FlaskClient) -> None:
+    child = both_halves(client)["offspring"]
+    for marker in ("²", "٣", "1" * 30):
+        response = client.get(f"/api/offspring/{child}/build.zip", query_string={"marker": marker})
+        assert response.status_code == 400, marker
+
+
+@pytest.mark.parametrize("pair", [PAIR + "\n", "٣-5-0123456789abcdef", " " + PAIR])
+def test_a_pair_id_is_matched_whole_in_ascii(client: FlaskClient, pair: str) -> None:
+    status, answer = post(client, signed(offer(3, 5, genome_json("spider9"), pair)))
+    assert status == 400 and "body.pair" in answer["error"]
+
+
+def test_a_5000_digit_number_is_a_4xx_with_the_place(client: FlaskClient) -> None:
+    genome = genome_json("spider9").replace('"orientation": 0', '"orientation": ' + "9" * 5000, 1)
+    status, answer = post(client, signed(offer(3, 5, genome)))
+    assert status == 422 and "too long for a number" in answer["error"]
+    assert "genome:" in answer["error"]  # FILE:LINE of the genome text
+    body = json.dumps(signed(offer(3, 5, genome_json("spider9"))))
+    huge = body.replace('"fitness": 1.5', '"fitness": ' + "9" * 5000)
+    response = client.post(OFFERS, data=huge, content_type="application/json")
+    assert response.status_code == 400
