@@ -54,6 +54,10 @@ class OfferRefusedError(Exception):
         self.message = message
 
 
+# Whether a robot may offer now: None, or the (HTTP status, reason) of the refusal.
+Eligibility = Callable[[int], tuple[int, str] | None]
+
+
 @dataclass(frozen=True)
 class OfferAnswer:
     """What the server tells the robot: HTTP status and the pair's state."""
@@ -106,9 +110,11 @@ class MatingService:
         limits: Limits = DEFAULT_LIMITS,
         replay_window_s: float = 30.0,
         clock: Callable[[], float] = time.time,
+        eligibility: Eligibility | None = None,
     ) -> None:
         """Open the store and make the children of pairs completed before a crash."""
         self.store = MatingStore(data_dir)
+        self.eligibility = eligibility
         self.data_dir = data_dir
         self.arena_key = arena_key
         self.limits = limits
@@ -231,6 +237,12 @@ class MatingService:
         """Take one signed offer (the parsed JSON body of the request); OfferRefusedError if not."""
         body = self._authenticate(data)
         row, _ = self._read_offer(body)
+        if self.eligibility is not None and not any(
+            h.robot == row.robot for h in self.store.halves(row.pair)
+        ):  # a new half (a repeated one is answered as before, whatever the robot does now)
+            refusal = self.eligibility(row.robot)
+            if refusal is not None:
+                raise OfferRefusedError(*refusal)
         existing, other = self.store.add_offer(row)
         if existing is not None and existing.genome != row.genome:
             raise OfferRefusedError(

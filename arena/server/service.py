@@ -8,9 +8,10 @@ from arena.mating.service import MatingService
 from arena.server.auth import Keys, hash_key, load_or_create_admin_key
 from arena.server.config import ServerConfig
 from arena.server.store import Store
-from arena.server.tracker import Flusher, Tracker, wall_clock
+from arena.server.tracker import Flusher, Tracker, UnknownRobotError, wall_clock
 
 log = logging.getLogger(__name__)
+FERTILE_STATES = ("fertile", "mating")
 
 
 class ArenaService:
@@ -33,10 +34,24 @@ class ArenaService:
             )
         self._flusher = Flusher(self.tracker, config.flush_interval_s)
         self._flusher.start()
-        self.mating: MatingService | None = MatingService(config.data_dir, config.arena_key)
+        self.mating: MatingService | None = MatingService(
+            config.data_dir, config.arena_key, eligibility=self.mating_eligibility
+        )
         self._closed = False
         if config.arena_key is None and not any(r.key for r in config.robots):
             log.warning("no arena or robot keys configured: robot endpoints are open")
+
+    def mating_eligibility(self, marker: int) -> tuple[int, str] | None:
+        """Offers come only from robots this arena knows that have reported fertility (its
+        `fertile` or, once agreed, `mating` state); 425 asks a robot whose report is still
+        on its way to retry."""
+        try:
+            state = self.tracker.state(marker)
+        except UnknownRobotError:
+            return 403, f"robot {marker} is not known to this arena (configure or register it)"
+        if state not in FERTILE_STATES:
+            return 425, f"robot {marker} has not reported fertility (its last state: {state})"
+        return None
 
     def close(self) -> None:
         """Write everything to the store and close it (idempotent)."""

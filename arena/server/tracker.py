@@ -179,6 +179,11 @@ class Tracker:
         with self._lock:
             return marker in self._robots
 
+    def state(self, marker: int) -> str | None:
+        """The robot's last reported life state (None: never reported); UnknownRobotError."""
+        with self._lock:
+            return self._robot(marker).state
+
     def key_hash(self, marker: int) -> str | None:
         """The robot's own key hash, if it has one."""
         with self._lock:

@@ -23,7 +23,7 @@ from typing import Any
 from firmware.mating.envelope import encode, seal
 
 OFFERS_PATH = "/api/mating/offers"
-RETRYABLE = (408, 429)
+RETRYABLE = (408, 425, 429)  # 425: the arena has not heard this robot is fertile yet
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from arena.server.config import RobotConfig, ServerConfig
+from arena.server.service import ArenaService
 
 ADMIN = {"X-Arena-Key": "admin-secret"}
 TRACKER = {"X-Arena-Key": "tracker-secret"}
@@ -32,3 +33,9 @@ def keyed_config(data_dir: Path, **changes: Any) -> ServerConfig:
 def fix(marker: int, x: float, y: float, t: float, heading: float = 0.0) -> dict[str, Any]:
     """One fix as the API takes it."""
     return {"marker": marker, "x": x, "y": y, "heading": heading, "t": t}
+
+
+def fertile(service: ArenaService, *markers: int) -> None:
+    """Robots that have told the arena they are fertile (offers are taken only from such)."""
+    for marker in markers or (3, 5):
+        service.tracker.set_state(marker, "fertile")

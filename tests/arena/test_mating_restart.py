@@ -15,11 +15,14 @@ from tests.waiting import SAFETY_TIMEOUT_S
 
 def test_kill_9_between_the_halves_loses_nothing(tmp_path: Path) -> None:
     config = tmp_path / "arena.toml"
-    config.write_text(f'[auth]\nadmin_key = "admin"\narena_key = "{ARENA_KEY}"\n')
+    robots = "".join(f"[[robots]]\nmarker = {m}\n" for m in (3, 5))
+    config.write_text(f'[auth]\nadmin_key = "admin"\narena_key = "{ARENA_KEY}"\n{robots}')
     data = tmp_path / "data"
     first = Served(0, data, "--config", str(config), "--legacy-port", "0")
     port = first.port  # the restart comes back on the same port, as the robots expect
     client = OfferClient(f"http://127.0.0.1:{port}", ARENA_KEY, timeout_s=5.0)
+    for marker in (3, 5):  # both report fertility, as their firmware does
+        first.call("POST", f"/api/robots/{marker}/state", {"state": "fertile"}, ARENA_KEY)
     try:
         result = client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
         assert result.acknowledged and result.answer["status"] == "waiting"

@@ -20,7 +20,7 @@ from firmware.mating.envelope import seal
 from genome.formats.canonical_json import parse_json
 from genome.validation import is_valid
 from tests.arena.mating_helpers import ARENA_KEY, PAIR, genome_json, offer, signed
-from tests.arena.server_fixtures import ADMIN, keyed_config
+from tests.arena.server_fixtures import ADMIN, fertile, keyed_config
 
 OFFERS = "/api/mating/offers"
 
@@ -28,6 +28,7 @@ OFFERS = "/api/mating/offers"
 @pytest.fixture
 def app(tmp_path: Path) -> Iterator[Flask]:
     application = create_app(keyed_config(tmp_path / "data", arena_key=ARENA_KEY))
+    fertile(service_of(application))
     yield application
     service_of(application).close()
 
@@ -58,6 +59,7 @@ def test_two_halves_in_either_order_make_the_same_reproducible_child(tmp_path: P
     children = []
     for first in (3, 5):
         application = create_app(keyed_config(tmp_path / f"d{first}", arena_key=ARENA_KEY))
+        fertile(service_of(application))
         client = application.test_client()
         answer = both_halves(client, first=first)
         assert answer["status"] in ("born", "no_child")
@@ -249,3 +251,28 @@ def test_a_5000_digit_number_is_a_4xx_with_the_place(client: FlaskClient) -> Non
     huge = body.replace('"fitness": 1.5', '"fitness": ' + "9" * 5000)
     response = client.post(OFFERS, data=huge, content_type="application/json")
     assert response.status_code == 400
+
+
+def test_offers_only_from_known_robots_that_reported_fertility(tmp_path: Path) -> None:
+    application = create_app(keyed_config(tmp_path / "data", arena_key=ARENA_KEY))
+    client = application.test_client()
+    tracker = service_of(application).tracker
+    try:
+        unknown = offer(41, 42, genome_json("spider9"), "41-42-0123456789abcdef")
+        status, answer = post(client, signed(unknown))
+        assert status == 403 and "robot 41 is not known" in answer["error"]
+        tracker.set_state(3, "learning")
+        status, answer = post(client, signed(offer(3, 5, genome_json("spider9"))))
+        assert (
+            status == 425
+            and "has not reported fertility (its last state: learning)" in (answer["error"])
+        )
+        assert client.get("/api/reproduction").get_json()["waiting_halves"] == 0
+        tracker.set_state(3, "fertile")
+        status, answer = post(client, signed(offer(3, 5, genome_json("spider9"))))
+        assert (status, answer["status"]) == (202, "waiting")
+        tracker.set_state(3, "cooldown")  # a repeated half is answered as before
+        status, answer = post(client, signed(offer(3, 5, genome_json("spider9"))))
+        assert (status, answer["duplicate"]) == (200, True)
+    finally:
+        service_of(application).close()

@@ -18,7 +18,7 @@ from arena.server.config import ArenaGeometry
 from arena.server.runner import ArenaServer
 from tests.arena.cdp_pipe import CHROMIUM, Browser
 from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer, signed
-from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fix, keyed_config
+from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fertile, fix, keyed_config
 from tests.waiting import SAFETY_TIMEOUT_S
 
 pytestmark = pytest.mark.skipif(
@@ -237,6 +237,7 @@ def test_a_robots_fitness_per_window_is_shown_when_it_is_selected(
 
 def make_a_child(server: ArenaServer) -> dict[str, Any]:
     """Post both halves of pairs until one gives a child; its summary from /api/offspring."""
+    fertile(server.service)
     for i in range(8):
         pair = f"3-5-{i:016x}"
         halves = [

@@ -19,7 +19,7 @@ from firmware.mating.offers import OfferClient
 from firmware.mating.transport import UdpTransport
 from genome.formats import read_genome, write_genome
 from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer
-from tests.arena.server_fixtures import keyed_config
+from tests.arena.server_fixtures import fertile, keyed_config
 from tests.waiting import SAFETY_TIMEOUT_S
 
 SAFE_TIMING = HandshakeTiming(round_timeout_s=SAFETY_TIMEOUT_S)
@@ -58,6 +58,7 @@ def wait_for(agent: MatingAgent, kind: str, timeout_s: float) -> list[MatingEven
 
 def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) -> None:
     server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    fertile(server.service)
     server.serve_in_thread()
     url = f"http://127.0.0.1:{server.port}"
     ports = free_udp_ports(2)
@@ -100,6 +101,7 @@ def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
     # The server is bound (its port known, no race for it) but not serving yet, so the first
     # attempts time out; it starts serving only once a second attempt is being signed.
     server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    fertile(server.service)
     signed = threading.Semaphore(0)
 
     def wall_clock() -> float:
@@ -130,6 +132,7 @@ def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
 
 def test_a_refused_offer_is_not_retried(tmp_path: Path) -> None:
     server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    fertile(server.service)
     server.serve_in_thread()
     try:
         client = OfferClient(f"http://127.0.0.1:{server.port}", "wrong-key")
@@ -137,3 +140,39 @@ def test_a_refused_offer_is_not_retried(tmp_path: Path) -> None:
         assert not result.acknowledged and result.status == 403 and result.attempts == 1
     finally:
         server.close()
+
+
+def test_an_upload_before_the_fertility_report_is_retried(tmp_path: Path) -> None:
+    # The firmware reports "fertile" through its tracking worker and uploads through the
+    # mating agent: the offer can come first. The arena answers 425 and the robot retries.
+    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    mating = server.service.mating
+    assert mating is not None and mating.eligibility is not None
+    judge = mating.eligibility
+    refused = threading.Event()
+
+    def eligibility(marker: int) -> tuple[int, str] | None:
+        verdict = judge(marker)
+        if verdict is not None:
+            refused.set()
+        return verdict
+
+    mating.eligibility = eligibility
+    server.serve_in_thread()
+    client = OfferClient(f"http://127.0.0.1:{server.port}", ARENA_KEY, timeout_s=5.0)
+    results = []
+    upload = threading.Thread(
+        target=lambda: results.append(
+            client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
+        )
+    )
+    upload.start()
+    try:
+        assert refused.wait(SAFETY_TIMEOUT_S)  # the first attempt was refused with 425
+        fertile(server.service, 3)
+        upload.join(SAFETY_TIMEOUT_S)
+        assert results and results[0].acknowledged and results[0].attempts >= 2
+        assert results[0].answer["status"] == "waiting"
+    finally:
+        server.close()
+        upload.join(10.0)
