@@ -9,7 +9,7 @@ from typing import Any
 import waitress
 from waitress import wasyncore
 
-from arena.server.app import create_app
+from arena.server.app import MAX_BODY_BYTES, create_app
 from arena.server.config import ServerConfig
 from arena.server.legacy_tcp import LegacyProtocol, LegacyTcpServer
 from arena.server.service import ArenaService
@@ -20,6 +20,20 @@ log = logging.getLogger("arena.serve")
 
 class ServeError(Exception):
     """A server part could not start (port in use, camera unavailable); the message says which."""
+
+
+# waitress's connection handling for a shared lab network. Its defaults let 100 idle or
+# half-sent connections lock every robot out for 120 s and buffer a 1 GiB body to a temporary
+# file before the app's 2 MB limit saw it. Idle connections hold no worker thread (only a
+# socket in waitress's poll loop), so many are cheap; a complete request gets a thread.
+HTTP_LIMITS: dict[str, Any] = {
+    "connection_limit": 1000,
+    "asyncore_use_poll": True,  # poll(): no FD_SETSIZE (1024) ceiling as with select()
+    "channel_timeout": 30,  # seconds a connection may sit without sending a whole request
+    "cleanup_interval": 5,
+    "max_request_body_size": MAX_BODY_BYTES,  # refused (413) from Content-Length, unread
+    "max_request_header_size": 64 * 1024,
+}
 
 
 class ArenaServer:
@@ -34,7 +48,7 @@ class ArenaServer:
         try:
             self.app = create_app(config, self.service)
             self.http: Any = waitress.create_server(
-                self.app, host=config.host, port=config.port, threads=config.threads
+                self.app, host=config.host, port=config.port, threads=config.threads, **HTTP_LIMITS
             )
             if config.legacy_port is not None:
                 part = f"{config.host}:{config.legacy_port} (legacy TCP)"
