@@ -5,10 +5,18 @@ what is addressed to them. Incoming datagrams that are not signed with the arena
 stale or repeat a nonce are dropped and counted (`rejected`). For tests and benchmarks the
 transport can lose and duplicate incoming datagrams at random (`drop_probability`,
 `duplicate_probability`, with a seeded generator), as a busy Wi-Fi does.
+
+A flood on the mating port must not take the control loop's time (the handshake thread
+shares the interpreter with the 50 Hz loop). So the work is bounded: a datagram is first
+checked without parsing (its size, the envelope's opening bytes and a 64-hex-digit MAC at
+its end: `looks_signed`); each sender gets SENDER_RATE verifications a second (a robot sends
+a few); and at most BUDGET_PER_S datagrams a second are read at all, the rest waiting in the
+kernel's socket buffer, which drops them when full.
 """
 
 from __future__ import annotations
 
+import re
 import select
 import socket
 import time
@@ -28,8 +36,43 @@ from firmware.mating.envelope import (
 from firmware.mating.messages import Message, MessageError, message_from_json
 
 MAX_DATAGRAM = 65_507
+MAX_ENVELOPE_BYTES = 16_384  # a hello with a 50-part body's RoboGen text is under 4 KB
+BUDGET_PER_S = 2_000  # datagrams read a second, junk included
+SENDER_RATE = 50.0  # verifications a second per sender address (burst: as many)
+_HEAD = b'{"v":1,"t":'
+_MAC_TAIL = re.compile(rb',"mac":"[0-9a-f]{64}"\}')
+_MAC_TAIL_BYTES = len(b',"mac":""}') + 64
 
 Address = tuple[str, int]
+
+
+def looks_signed(data: bytes) -> bool:
+    """Whether a datagram has an envelope's shape (checked before any JSON is parsed)."""
+    return (
+        len(_HEAD) + _MAC_TAIL_BYTES <= len(data) <= MAX_ENVELOPE_BYTES
+        and data.startswith(_HEAD)
+        and _MAC_TAIL.fullmatch(data, len(data) - _MAC_TAIL_BYTES) is not None
+    )
+
+
+class SenderLimiter:
+    """A token bucket per sender address: `rate` a second, up to `rate` at once."""
+
+    def __init__(self, rate: float, max_senders: int = 4096) -> None:
+        self.rate = rate
+        self.max_senders = max_senders
+        self._buckets: dict[str, tuple[float, float]] = {}
+
+    def allow(self, sender: str, now: float) -> bool:
+        tokens, then = self._buckets.get(sender, (self.rate, now))
+        tokens = min(self.rate, tokens + (now - then) * self.rate)
+        if len(self._buckets) >= self.max_senders and sender not in self._buckets:
+            self._buckets.clear()  # a spoofed-address flood: forget, keep the bound
+        if tokens < 1.0:
+            self._buckets[sender] = (tokens, now)
+            return False
+        self._buckets[sender] = (tokens - 1.0, now)
+        return True
 
 
 def parse_peer(text: str) -> Address:
@@ -54,6 +97,9 @@ class UdpTransport:
         drop_probability: float = 0.0,
         duplicate_probability: float = 0.0,
         rng: np.random.Generator | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        budget_per_s: int = BUDGET_PER_S,
+        sender_rate: float = SENDER_RATE,
     ) -> None:
         if not key:
             raise ValueError("the mating handshake needs the arena key (arena_key in the config)")
@@ -67,6 +113,10 @@ class UdpTransport:
         self.duplicate_probability = duplicate_probability
         self._rng = rng if rng is not None else np.random.default_rng()
         self.rejected: Counter[str] = Counter()
+        self._clock = clock
+        self.budget_per_s = budget_per_s
+        self._second = (-1, 0)  # (whole second of the clock, datagrams read in it)
+        self.senders = SenderLimiter(sender_rate)
         self.sent = 0
         self.received = 0
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -93,18 +143,40 @@ class UdpTransport:
             except OSError:
                 self.rejected["send_error"] += 1
 
+    def _allowance(self, now: float) -> int:
+        """Datagrams that may still be read in this second of the clock."""
+        second, read = self._second
+        if int(now) != second:
+            self._second = (int(now), 0)
+            return self.budget_per_s
+        return max(0, self.budget_per_s - read)
+
     def receive(self, timeout_s: float) -> list[Message]:
         """The authenticated messages that arrive within timeout_s (at least one wait)."""
         messages: list[Message] = []
+        start = self._clock()
+        allowance = self._allowance(start)
+        if allowance == 0:  # this second's budget is spent: leave the rest to the kernel
+            self.rejected["over_budget"] += 1
+            time.sleep(max(0.0, min(timeout_s, int(start) + 1.0 - start)))
+            return messages
         ready, _, _ = select.select([self.sock], [], [], max(0.0, timeout_s))
-        while ready:
+        read = 0
+        while ready and read < allowance:
             try:
-                data, _ = self.sock.recvfrom(MAX_DATAGRAM)
+                data, sender = self.sock.recvfrom(MAX_DATAGRAM)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 self.rejected["receive_error"] += 1
                 break
+            read += 1
+            if not looks_signed(data):
+                self.rejected["malformed"] += 1
+                continue
+            if not self.senders.allow(str(sender[0]), self._clock()):
+                self.rejected["rate_limited"] += 1
+                continue
             copies = 1
             if self.drop_probability and self._rng.random() < self.drop_probability:
                 copies = 0
@@ -114,6 +186,8 @@ class UdpTransport:
                 message = self._accept(data)
                 if message is not None:
                     messages.append(message)
+        second, before = self._second
+        self._second = (second, before + read)
         return messages
 
     def _accept(self, data: bytes) -> Message | None:

@@ -160,7 +160,7 @@ def test_the_transport_drops_unsigned_tampered_and_replayed_datagrams() -> None:
         sender.close()
         receiver.close()
     assert len(messages) == 1 and messages[0].to == 2
-    assert receiver.rejected["EnvelopeError"] == 2  # unsigned, not JSON
+    assert receiver.rejected["malformed"] == 2  # unsigned, not JSON: refused before parsing
     assert receiver.rejected["SignatureError"] == 2  # tampered, other key
     assert receiver.rejected["ReplayError"] == 1
 
@@ -180,3 +180,53 @@ def test_envelopes_cover_body_time_and_nonce() -> None:
         guard.check(opened, 1011.0)
     with pytest.raises(ReplayError, match="outside"):
         ReplayGuard(30.0).check(opened, 1031.0)
+
+
+class _FrozenClock:
+    def __init__(self, t: float) -> None:
+        self.t = t
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def test_a_flood_is_read_only_up_to_the_budget_of_each_second() -> None:
+    port = free_ports(1)[0]
+    clock = _FrozenClock(1000.25)
+    receiver = UdpTransport(KEY, ("127.0.0.1", port), [], clock=clock, budget_per_s=40)
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        for _ in range(100):  # well inside the socket's buffer: none is lost on loopback
+            sender.sendto(b"\x00" * 255, ("127.0.0.1", port))
+        deadline = time.monotonic() + SAFETY_TIMEOUT_S
+        while not receiver.rejected["over_budget"]:
+            assert time.monotonic() < deadline, "the budget was never reached"
+            assert receiver.receive(0.01) == []
+        assert receiver.rejected["malformed"] == 40  # the rest waited in the kernel
+        clock.t += 1.0  # the next second: another 40
+        while receiver.rejected["malformed"] < 80:
+            assert time.monotonic() < deadline, "the next second's budget was not read"
+            receiver.receive(0.01)
+        assert receiver.rejected["malformed"] == 80
+    finally:
+        sender.close()
+        receiver.close()
+
+
+def test_each_sender_gets_a_few_verifications_a_second() -> None:
+    port = free_ports(1)[0]
+    clock = _FrozenClock(1000.0)
+    receiver = UdpTransport(KEY, ("127.0.0.1", port), [], clock=clock, sender_rate=5.0)
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        body = Message("hello", 9).to_json()
+        for _ in range(20):  # well-formed, signed with another key: each costs an HMAC
+            sender.sendto(encode(seal("other-key", body, time.time())), ("127.0.0.1", port))
+        deadline = time.monotonic() + SAFETY_TIMEOUT_S
+        while sum(receiver.rejected.values()) < 20:
+            assert time.monotonic() < deadline, "datagrams lost on loopback"
+            receiver.receive(0.05)
+    finally:
+        sender.close()
+        receiver.close()
+    assert receiver.rejected["SignatureError"] == 5 and receiver.rejected["rate_limited"] == 15
