@@ -323,10 +323,20 @@ class Tracker:
             filled, self._filled = self._filled, {}
             fixes, self._pending = self._pending, []
             self._dirty.clear()
-        if rows or fixes:
-            self._store.write_trails(rows, fixes)
-        for evaluation, window in sorted(filled.items()):
-            self._store.fill_window_start(evaluation, window)
+        try:
+            if rows or fixes:
+                self._store.write_trails(rows, fixes)
+            rows, fixes = [], []
+            while filled:
+                evaluation = min(filled)
+                self._store.fill_window_start(evaluation, filled[evaluation])
+                del filled[evaluation]
+        except Exception:
+            with self._lock:  # nothing is dropped: the next flush writes it all again
+                self._dirty.update(marker for marker, *_ in rows)
+                self._pending[:0] = fixes
+                self._filled = {**filled, **self._filled}
+            raise
 
 
 class Flusher:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import logging
+import sqlite3
 
 from flask import Flask, Response, jsonify
 from werkzeug.exceptions import HTTPException
 
 log = logging.getLogger(__name__)
+STORE_RETRY_AFTER_S = 1
 
 
 class ApiError(Exception):
@@ -35,6 +37,15 @@ def register_error_handlers(app: Flask) -> None:
     def _http_error(exc: HTTPException) -> tuple[Response, int]:
         status = exc.code or 500
         return error_response(status, exc.description or exc.name)
+
+    @app.errorhandler(sqlite3.OperationalError)
+    def _store_busy(exc: sqlite3.OperationalError) -> tuple[Response, int]:
+        # The store is locked or cannot write (another process, a full or slow disk): the
+        # request was fine, so ask the robot to come back instead of answering 500.
+        log.warning("the store could not keep up: %s", exc)
+        response, status = error_response(503, f"the arena's store is busy ({exc}); retry")
+        response.headers["Retry-After"] = str(STORE_RETRY_AFTER_S)
+        return response, status
 
     @app.errorhandler(Exception)
     def _bug(exc: Exception) -> tuple[Response, int]:
