@@ -28,6 +28,9 @@ class SimTimeMatingAgent(MatingAgent):
     ) -> None:
         super().__init__(config, genome, logger, seed=seed)
         self.now = 0.0
+        # The transport's read budget and per-sender rates count simulation seconds here, so
+        # how fast the machine runs the twin cannot change which messages are read.
+        self.transport.clock = lambda: self.now
         self._handshake: Handshake | None = None
         self._snapshot = Snapshot()
         self._told = False

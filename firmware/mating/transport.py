@@ -113,7 +113,7 @@ class UdpTransport:
         self.duplicate_probability = duplicate_probability
         self._rng = rng if rng is not None else np.random.default_rng()
         self.rejected: Counter[str] = Counter()
-        self._clock = clock
+        self.clock = clock  # of the read budget and the sender rates (the twin: simulation time)
         self.budget_per_s = budget_per_s
         self._second = (-1, 0)  # (whole second of the clock, datagrams read in it)
         self.senders = SenderLimiter(sender_rate)
@@ -154,7 +154,7 @@ class UdpTransport:
     def receive(self, timeout_s: float) -> list[Message]:
         """The authenticated messages that arrive within timeout_s (at least one wait)."""
         messages: list[Message] = []
-        start = self._clock()
+        start = self.clock()
         allowance = self._allowance(start)
         if allowance == 0:  # this second's budget is spent: leave the rest to the kernel
             self.rejected["over_budget"] += 1
@@ -174,7 +174,7 @@ class UdpTransport:
             if not looks_signed(data):
                 self.rejected["malformed"] += 1
                 continue
-            if not self.senders.allow(str(sender[0]), self._clock()):
+            if not self.senders.allow(str(sender[0]), self.clock()):
                 self.rejected["rate_limited"] += 1
                 continue
             copies = 1
