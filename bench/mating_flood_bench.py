@@ -47,7 +47,7 @@ def flood(port: int, stop: Any, sent: Any) -> None:
                 try:
                     sock.sendto(junk, ("127.0.0.1", port))
                     count += 1
-                except OSError:
+                except OSError:  # the socket buffer is full (ENOBUFS): keep flooding
                     pass
     sent.value = count
 

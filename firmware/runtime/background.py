@@ -11,8 +11,10 @@ from __future__ import annotations
 import logging
 import queue
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 from firmware.runtime.checkpoint import Checkpoint, save_checkpoint
 from firmware.runtime.core import WindowEnd
@@ -34,6 +36,26 @@ class Result:
     window: WindowEnd
     measurement: WindowMeasurement | None
     error: str | None
+
+
+_T = TypeVar("_T")
+
+
+def _serve(
+    items: queue.Queue[_T | None],
+    handle: Callable[[_T], None],
+    kind: Callable[[_T], str],
+    logger: logging.Logger,
+) -> None:
+    """Handle queued items until a None; a worker must outlive any single failure."""
+    while True:
+        item = items.get()
+        if item is None:
+            return
+        try:
+            handle(item)
+        except Exception as error:
+            log_event(logger, "worker_error", logging.ERROR, job=kind(item), error=str(error))
 
 
 @dataclass
@@ -62,32 +84,19 @@ class TrackingWorker:
             self.jobs.put(job)
 
     def _requests(self) -> None:
-        while True:
-            job = self.jobs.get()
-            if job is None:
-                return
-            try:
-                self._request(job)
-            except Exception as error:  # the worker must outlive any single failure
-                log_event(
-                    self.logger, "worker_error", logging.ERROR, job=job.kind, error=str(error)
-                )
+        _serve(self.jobs, self._request, lambda job: job.kind, self.logger)
 
     def _checkpoints(self) -> None:
-        while True:
-            checkpoint = self.saves.get()
-            if checkpoint is None:
-                return
-            try:
-                save_checkpoint(self.checkpoint_path, checkpoint)
-                log_event(
-                    self.logger,
-                    "checkpoint_saved",
-                    evaluations=checkpoint.evaluations,
-                    path=str(self.checkpoint_path),
-                )
-            except Exception as error:
-                log_event(self.logger, "worker_error", logging.ERROR, job="save", error=str(error))
+        _serve(self.saves, self._save, lambda _: "save", self.logger)
+
+    def _save(self, checkpoint: Checkpoint) -> None:
+        save_checkpoint(self.checkpoint_path, checkpoint)
+        log_event(
+            self.logger,
+            "checkpoint_saved",
+            evaluations=checkpoint.evaluations,
+            path=str(self.checkpoint_path),
+        )
 
     def _request(self, job: Job) -> None:
         client = self.client

@@ -169,7 +169,7 @@ def test_a_trickling_client_is_cut_off(
                 sock.sendall(bytes([byte]))
                 time.sleep(0.5)
         except (BrokenPipeError, ConnectionResetError):
-            pass
+            pass  # the server hung up mid-request: what this test wants
         assert _closed(sock)
 
 

@@ -111,7 +111,8 @@ def problems(command: Command) -> list[str]:
     if not here:
         return [f"{command}: `{' '.join(path)} --help` printed nothing"]
     known = options(here)
-    # A placeholder sub-command (`sim study NAME --scale`): the option of any of them counts.
+    # A sub-command the doc writes as a word like NAME (`sim study NAME --scale`): an option
+    # of any of the real sub-commands counts.
     for sub in choices(here):
         known |= options(help_text(command.package, (*path, sub)))
     return [f"{command}: no option {o} in `{' '.join(path)}`" for o in written if o not in known]

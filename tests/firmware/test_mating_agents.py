@@ -15,7 +15,7 @@ from arena.server.runner import ArenaServer
 from firmware.config import MatingConfig, RobotConfig, TrackingConfig, config_for_body
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot
 from firmware.mating.handshake import HandshakeTiming
-from firmware.mating.offers import OfferClient
+from firmware.mating.offers import OfferClient, UploadResult
 from firmware.mating.transport import UdpTransport
 from genome.formats import read_genome, write_genome
 from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer
@@ -97,6 +97,18 @@ def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) 
         server.close()
 
 
+def _upload_in_background(client: OfferClient) -> tuple[threading.Thread, list[UploadResult]]:
+    """Robot 3's half uploaded on a thread (started); its result lands in the list."""
+    results: list[UploadResult] = []
+    upload = threading.Thread(
+        target=lambda: results.append(
+            client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
+        )
+    )
+    upload.start()
+    return upload, results
+
+
 def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
     # The server is bound (its port known, no race for it) but not serving yet, so the first
     # attempts time out; it starts serving only once a second attempt is being signed.
@@ -111,13 +123,7 @@ def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
     client = OfferClient(
         f"http://127.0.0.1:{server.port}", ARENA_KEY, timeout_s=1.0, wall_clock=wall_clock
     )
-    results = []
-    upload = threading.Thread(
-        target=lambda: results.append(
-            client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
-        )
-    )
-    upload.start()
+    upload, results = _upload_in_background(client)
     try:
         for _ in range(2):  # the first attempt was signed, sent and failed
             assert signed.acquire(timeout=SAFETY_TIMEOUT_S)
@@ -160,13 +166,7 @@ def test_an_upload_before_the_fertility_report_is_retried(tmp_path: Path) -> Non
     mating.eligibility = eligibility
     server.serve_in_thread()
     client = OfferClient(f"http://127.0.0.1:{server.port}", ARENA_KEY, timeout_s=5.0)
-    results = []
-    upload = threading.Thread(
-        target=lambda: results.append(
-            client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
-        )
-    )
-    upload.start()
+    upload, results = _upload_in_background(client)
     try:
         assert refused.wait(SAFETY_TIMEOUT_S)  # the first attempt was refused with 425
         fertile(server.service, 3)
