@@ -3,12 +3,14 @@
 Run: .venv/bin/python bench/mating_bench.py [--rounds 200] [--parallel 10] [--pairs 400]
 Targets (issue 7): handshake p99 <= 5 s with 30 % of the datagrams lost (two robots on
 loopback UDP, real timing: hellos every 0.5 s); the mating server takes >= 200 offers/s
-(a real waitress server on loopback, pairs of signed offers, every second one makes a child).
+(a real waitress server on loopback, pairs of offers each signed by its robot's own key,
+every second one makes a child).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import http.client
 import json
 import multiprocessing
@@ -19,11 +21,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 
-from arena.server.config import ServerConfig
+from arena.server.config import RobotConfig, ServerConfig
 from arena.server.runner import ArenaServer
+from firmware.credentials import RobotKey, issue_certificate, sign_request
 from firmware.mating.agent import run_round
-from firmware.mating.envelope import encode, seal
 from firmware.mating.handshake import Handshake, HandshakeTiming, Outcome
 from firmware.mating.offers import OFFERS_PATH, Offer
 from firmware.mating.selection import PeerInfo
@@ -31,7 +34,13 @@ from firmware.mating.transport import UdpTransport
 from genome.formats import read_genome
 from genome.formats.canonical_json import write_json
 
-KEY = "bench-arena-key"
+ARENA = RobotKey.generate()  # the bench's arena signing key
+
+
+def robot_key(marker: int) -> RobotKey:
+    """Robot `marker`'s key, the same in every process of the bench."""
+    seed = hashlib.sha256(f"mating-bench-robot-{marker}".encode()).digest()
+    return RobotKey(Ed25519PrivateKey.from_private_bytes(seed))
 
 
 def _udp_ports(n: int) -> list[int]:
@@ -51,12 +60,16 @@ def handshake_round(seed: int, loss: float) -> float:
     agreed: dict[int, float] = {}
 
     def robot(i: int) -> None:
+        key = RobotKey.generate()
+        certificate = issue_certificate(ARENA, i + 1, key.public_hex, time.time() + 3600.0)
         transport = UdpTransport(
-            KEY,
+            key,
+            ARENA.private.public_key(),
             ("127.0.0.1", ports[i]),
             [("127.0.0.1", ports[1 - i])],
             drop_probability=loss,
             rng=np.random.default_rng(seed * 2 + i),
+            certificate=certificate,
         )
         handshake = Handshake(
             PeerInfo(i + 1), started, np.random.default_rng(seed * 2 + i), timing=HandshakeTiming()
@@ -110,7 +123,8 @@ def handshake_figures(rounds: int, parallel: int, loss: float) -> None:
 
 
 def _client(args: tuple[int, int, int, int, float]) -> dict[int, int]:
-    """One client process: its share of the pairs, pre-signed, sent over one connection."""
+    """One client process: its share of the pairs, each signed by its robot's key, sent over
+    one connection."""
     index, clients, pairs, port, start_at = args
     genomes = [write_json(read_genome(name)) for name in ("spider9", "gecko7", "snake7", "babyA")]
     bodies = []
@@ -118,12 +132,14 @@ def _client(args: tuple[int, int, int, int, float]) -> dict[int, int]:
         pair = f"{2 * k}-{2 * k + 1}-{k:016x}"
         for robot, partner in ((2 * k, 2 * k + 1), (2 * k + 1, 2 * k)):
             item = Offer(pair, robot, partner, f"r{robot}", genomes[(robot + k) % 4], 1.0)
-            bodies.append(encode(seal(KEY, item.to_json(), start_at)))
+            body = json.dumps(item.to_json()).encode()
+            signature = sign_request(robot_key(robot), robot, "POST", OFFERS_PATH, body, start_at)
+            bodies.append((body, {"Content-Type": "application/json"} | signature))
     statuses: dict[int, int] = {}
     time.sleep(max(0.0, start_at - time.time()))
     connection = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-    for body in bodies:
-        connection.request("POST", OFFERS_PATH, body, {"Content-Type": "application/json"})
+    for body, headers in bodies:
+        connection.request("POST", OFFERS_PATH, body, headers)
         response = connection.getresponse()
         response.read()
         statuses[response.status] = statuses.get(response.status, 0) + 1
@@ -140,10 +156,12 @@ def offer_figures(pairs: int, clients: int) -> None:
             legacy_port=None,
             data_dir=Path(data),
             admin_key="admin",
-            arena_key=KEY,
+            robots=tuple(RobotConfig(m, None, robot_key(m).public_hex) for m in range(2 * pairs)),
             threads=4,
         )
         server = ArenaServer(config)
+        for marker in range(2 * pairs):  # offers come only from robots that are fertile
+            server.service.tracker.set_state(marker, "fertile")
         server.serve_in_thread()
         start_at = time.time() + 3.0  # every client has signed its offers by then
         jobs = [(i, clients, pairs, server.port, start_at) for i in range(clients)]

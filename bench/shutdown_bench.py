@@ -60,7 +60,6 @@ def trial(settle_s: float) -> tuple[float, int]:
             robot.replace(
                 tracking=TrackingConfig(url=f"http://127.0.0.1:{port}"),  # default patience
                 paths=PathsConfig(tmp / "cp.json", tmp / "firmware.log", tmp / "heartbeat"),
-                arena_key="bench-key",
             ),
             config,
         )

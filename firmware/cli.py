@@ -1,4 +1,4 @@
-"""`tol-firmware run | selftest | calibrate | watchdog` (also `python -m firmware ...`)."""
+"""`tol-firmware run | selftest | calibrate | watchdog | keygen` (also `python -m firmware`)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import numpy as np
 
 from firmware.config import ConfigError, RobotConfig, ServoConfig, load_config
 from firmware.config_edit import TRIM_DECIMALS, save_servo_calibrations, why_not_saveable
+from firmware.credentials import CredentialError, generate_key_file, load_key_if_present
 from firmware.hal.buses import HalError, i2c_scan
 from firmware.hal.servo_calibration import ServoCalibration
 from firmware.hal.status_led import LifeLed
@@ -84,6 +85,13 @@ def _parser() -> argparse.ArgumentParser:
         help="slow sweep, then hold the T pose (every hinge at 0) until Enter",
     )
     common("calibrate", "interactive per-servo trim, saved back to the config")
+    keygen = commands.add_parser(
+        "keygen",
+        help="make the robot's key pair (paths.key, mode 0600) and print its public key",
+        description="make the robot's key pair (paths.key, mode 0600) unless it has one, and "
+        "print its public key and how to register it with the arena (docs/security.md)",
+    )
+    keygen.add_argument("--config", type=Path, required=True, help="the robot's robot.toml")
     watchdog = common("watchdog", "relax the servos when the firmware stops ticking")
     watchdog.add_argument("--exit-with", type=int, help="exit when this firmware pid is gone")
     return parser
@@ -103,11 +111,35 @@ def main(argv: Sequence[str] | None = None, inp: Answers | None = None) -> int:
                 return _selftest(config, args, answers, sys.stdout)
         if args.command == "calibrate":
             return _calibrate(config, args, answers, sys.stdout)
+        if args.command == "keygen":
+            return _keygen(config, sys.stdout)
         logger = setup_logging(config.paths.log.with_name("watchdog.log"))
         return Watchdog(config, logger, args.pigpiod, args.exit_with).run()
-    except (ConfigError, HalError) as error:
+    except (ConfigError, HalError, CredentialError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+
+
+def _keygen(config: RobotConfig, out: IO[str]) -> int:
+    path = config.paths.key
+    existing = load_key_if_present(path)
+    key = existing if existing is not None else generate_key_file(path)
+    print(f"{path}: {'the robot key already there' if existing else 'made a new key'}", file=out)
+    print(f'public_key = "{key.public_hex}"', file=out)
+    print(
+        "register it on the arena PC, in arena.toml:\n"
+        f'  [[robots]]\n  marker = {config.marker_id}\n  name = "{config.name}"\n'
+        f'  public_key = "{key.public_hex}"\n'
+        "or with the admin API: PUT /api/robots/"
+        f'{config.marker_id} {{"name": "{config.name}", "public_key": "{key.public_hex}"}}',
+        file=out,
+    )
+    if not config.arena_public_key:
+        print(
+            "then set arena_public_key in robot.toml to what `tol-arena keys` prints there",
+            file=out,
+        )
+    return 0
 
 
 def _run(config: RobotConfig, args: argparse.Namespace) -> int:

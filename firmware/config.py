@@ -22,6 +22,7 @@ from typing import Any
 import tomli_w
 
 from firmware.brains.gait_period import DEFAULT_PERIOD_S
+from firmware.credentials.keys import PUBLIC_KEY_RE
 from firmware.hal.pca9685 import CHANNELS as PCA9685_CHANNELS
 from firmware.hal.pins import (
     BH1750_ADDRESS,
@@ -62,6 +63,7 @@ DEFAULT_LIGHT_HYSTERESIS = 0.05  # a fertile robot stays fertile down to thresho
 DEFAULT_STATE_DIR = Path("/var/lib/tol-firmware")
 DEFAULT_LOG_DIR = Path("/var/log/tol-firmware")
 DEFAULT_RUN_DIR = Path("/run/tol-firmware")
+DEFAULT_KEY_FILE = Path("/etc/tol-firmware/robot.key")
 
 
 class ConfigError(ValueError):
@@ -202,6 +204,7 @@ class PathsConfig:
     checkpoint: Path = DEFAULT_STATE_DIR / "checkpoint.json"
     log: Path = DEFAULT_LOG_DIR / "firmware.log"
     heartbeat: Path = DEFAULT_RUN_DIR / "heartbeat"
+    key: Path = DEFAULT_KEY_FILE  # the robot's private key (Ed25519 PEM, mode 0600)
 
 
 @dataclass(frozen=True)
@@ -221,7 +224,8 @@ class RobotConfig:
     light_threshold: float = DEFAULT_LIGHT_THRESHOLD
     tick_rate_hz: float = DEFAULT_TICK_RATE_HZ
     watchdog_timeout_s: float = DEFAULT_WATCHDOG_TIMEOUT_S
-    arena_key: str = ""
+    # The arena's Ed25519 public key (64 hex digits) that certifies robots: "" = none.
+    arena_public_key: str = ""
 
     @property
     def hinge_count(self) -> int:
@@ -490,6 +494,7 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
         path("checkpoint", PathsConfig.checkpoint),
         path("log", PathsConfig.log),
         path("heartbeat", PathsConfig.heartbeat),
+        path("key", PathsConfig.key),
     )
     paths_table.done()
 
@@ -509,8 +514,15 @@ def _from_document(document: Mapping[str, Any], source: str, base_dir: Path | No
         watchdog_timeout_s=top.number(
             "watchdog_timeout_s", DEFAULT_WATCHDOG_TIMEOUT_S, positive=True
         ),
-        arena_key=top.string("arena_key", ""),
+        arena_public_key=top.string("arena_public_key", ""),
     )
+    if top.has("arena_key"):
+        raise top.fail(
+            "arena_key",
+            "robots no longer share an arena key: each has its own key pair (paths.key, made "
+            "by `tol-firmware keygen`) and pins arena_public_key; remove arena_key (see "
+            "docs/security.md)",
+        )
     top.done()
     problems = config_problems(config)
     if problems:
@@ -524,6 +536,11 @@ def config_problems(config: RobotConfig) -> list[str]:
     hw = config.hardware
     if not config.name.strip():
         problems.append("name: must not be empty")
+    if config.arena_public_key and PUBLIC_KEY_RE.fullmatch(config.arena_public_key) is None:
+        problems.append(
+            "arena_public_key: must be the arena's public key, 64 lower-case hex digits "
+            "(`tol-arena keys` on the arena PC prints it)"
+        )
     if not hw.servos:
         problems.append("hardware.servos: no servos (one [[hardware.servos]] per active hinge)")
     channels = [s.calibration.channel for s in hw.servos]
@@ -649,7 +666,7 @@ def config_document(config: RobotConfig) -> dict[str, Any]:
         "light_threshold": config.light_threshold,
         "tick_rate_hz": config.tick_rate_hz,
         "watchdog_timeout_s": config.watchdog_timeout_s,
-        "arena_key": config.arena_key,
+        "arena_public_key": config.arena_public_key,
         "hardware": {
             "servo_backend": hw.servo_backend,
             "pigpio_host": hw.pigpio_host,
@@ -690,6 +707,7 @@ def config_document(config: RobotConfig) -> dict[str, Any]:
             "checkpoint": str(config.paths.checkpoint),
             "log": str(config.paths.log),
             "heartbeat": str(config.paths.heartbeat),
+            "key": str(config.paths.key),
         },
     }
 

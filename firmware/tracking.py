@@ -6,7 +6,9 @@ API (DESIGN.md "Arena HTTP API"), JSON over HTTP:
                                                "duration_s": float}
 (the arena's `displacement`, `path`, `duration` (no unit suffix) are accepted too; a body
 with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no fitness.)
-When the robot has an arena key, every request carries it in the `X-Arena-Key` header.
+When the robot has its key (paths.key), every request is signed with it (X-Tol-* headers:
+firmware.credentials.signed_requests); the key itself never travels.
+  GET  <url>/api/robots/<marker>/certificate -> the arena's certificate of this robot's key
 Every request has a timeout (name resolution included) and a bounded number of retries with a
 doubling backoff; a client never raises for network trouble, it answers None / False and says
 why in `last_error`. A measurement no walking robot could make is not a fitness
@@ -25,6 +27,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
+
+from firmware.credentials import Certificate, CertificateError, RobotKey, sign_request
 from firmware.name_resolution import BoundedResolver, is_address
 
 # The arena server's HTTP port: `arena serve`'s default and the robots' default tracking URL
@@ -32,7 +37,6 @@ from firmware.name_resolution import BoundedResolver, is_address
 ARENA_HTTP_PORT = 8080
 DEFAULT_ARENA_URL = f"http://arena.local:{ARENA_HTTP_PORT}"
 
-ARENA_KEY_HEADER = "X-Arena-Key"
 RETRY_BACKOFF_S = 0.2
 # A window moving faster than this was not walked: 9 g servos move a modular robot a few cm/s
 # (Table 4.3: at most 6 cm/s), so it is a tracking jump or a broken arena. The arena's own
@@ -95,15 +99,17 @@ class TrackingClient:
         self,
         url: str,
         marker_id: int,
-        arena_key: str = "",
+        key: RobotKey | None = None,
         timeout_s: float = 2.0,
         retries: int = 3,
         sleep: Callable[[float], None] = time.sleep,
         resolver: BoundedResolver | None = None,
+        wall_clock: Callable[[], float] = time.time,
     ) -> None:
         self.base = url.rstrip("/")
         self.marker_id = marker_id
-        self.arena_key = arena_key
+        self.key = key
+        self._wall = wall_clock
         self.timeout_s = timeout_s
         self.retries = retries
         self._sleep = sleep
@@ -134,14 +140,10 @@ class TrackingClient:
         """(status, JSON body or None) of the first answer, retrying network errors and 5xx.
 
         `action` is a tracking action of this marker ("start") or an absolute API path."""
-        headers = {"Accept": "application/json"}
-        if self.arena_key:
-            headers[ARENA_KEY_HEADER] = self.arena_key
         data = json.dumps(body or {}).encode() if method == "POST" else None
-        if data is not None:
-            headers["Content-Type"] = "application/json"
         wait = RETRY_BACKOFF_S
         for attempt in range(self.retries + 1):
+            headers = self._headers(method, self._url(action), data)
             try:
                 url, host = self._resolved(self._url(action))
                 request = urllib.request.Request(
@@ -171,6 +173,44 @@ class TrackingClient:
                 self._sleep(wait)
                 wait *= 2.0
         return None
+
+    def _headers(self, method: str, url: str, data: bytes | None) -> dict[str, str]:
+        """JSON headers, signed afresh (a retry is a new request: a new time and nonce)."""
+        headers = {"Accept": "application/json"}
+        if data is not None:
+            headers["Content-Type"] = "application/json"
+        if self.key is not None:
+            parts = urllib.parse.urlsplit(url)
+            target = parts.path + (f"?{parts.query}" if parts.query else "")
+            headers |= sign_request(
+                self.key, self.marker_id, method, target, data or b"", self._wall()
+            )
+        return headers
+
+    def fetch_certificate(self, authority: Ed25519PublicKey) -> Certificate | None:
+        """The arena's certificate of this robot's key, checked against the arena's public
+        key (pinned in robot.toml); None, with the reason in last_error, when there is none."""
+        if self.key is None:
+            self.last_error = "no robot key (paths.key): no certificate to fetch"
+            return None
+        path = f"/api/robots/{self.marker_id}/certificate"
+        answer = self._request("GET", path)
+        if answer is None or not 200 <= answer[0] < 300:
+            return None
+        try:
+            certificate = Certificate.from_json(answer[1], f"GET {path}")
+            certificate.verify(authority, self._wall())
+        except CertificateError as error:
+            self.last_error = str(error)
+            return None
+        if certificate.marker != self.marker_id or certificate.public_key != self.key.public_hex:
+            self.last_error = (
+                f"GET {path}: the certificate is for robot {certificate.marker}'s key "
+                f"{certificate.public_key[:12]}..., not this robot's ({self.key.public_hex[:12]}"
+                "...): register this robot's public key with the arena"
+            )
+            return None
+        return certificate
 
     def start_window(self) -> bool:
         """Restart this robot's evaluation window on the server; False if it did not answer."""

@@ -45,12 +45,13 @@ from firmware.config import (
     RobotConfig,
     load_config,
 )
+from firmware.credentials import generate_key_file, load_key_file, public_key_from_hex
 from firmware.learning.base import Learner
 from firmware.learning.rlpower import VARIANTS
+from firmware.mating.credentials import CertificateKeeper, credentials_from
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import JsonFormatter
-from firmware.runtime.service import mating_step
-from firmware.tracking import TrackingClient
+from firmware.runtime.service import mating_step, tracking_client
 from genome.formats import read_genome
 from genome.formats.canonical_json import parse_json, write_json
 from genome.genome import Genome
@@ -173,6 +174,11 @@ def life_light() -> PhotocellModel:
     return PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, FERTILE_THRESHOLD)
 
 
+def robot_key_for(folder: Path) -> str:
+    """Make a robot's key pair in folder/robot.key, as at its build; its public key."""
+    return generate_key_file(folder / "robot.key", overwrite=True).public_hex
+
+
 def robot_logger(name: str, path: Path) -> logging.Logger:
     """A JSON-lines logger (the firmware's format) writing to `path` only."""
     logger = logging.getLogger(f"sim.life.{name}.{id(path)}")
@@ -191,7 +197,7 @@ def robot_logger(name: str, path: Path) -> logging.Logger:
 def life_config(
     pack_config: RobotConfig,
     arena_url: str,
-    arena_key: str,
+    arena_public_key: str,
     genome_path: Path,
     state_dir: Path,
     port: int,
@@ -227,6 +233,7 @@ def life_config(
         checkpoint=state_dir / "checkpoint.json",
         log=state_dir / "firmware.log",
         heartbeat=state_dir / "heartbeat",
+        key=state_dir / "robot.key",
     )
     brain = pack_config.brain
     if gait_period_s is not None:
@@ -235,7 +242,7 @@ def life_config(
         tracking=tracking,
         mating=mating,
         fitness=fitness,
-        arena_key=arena_key,
+        arena_public_key=arena_public_key,
         learner=learner,
         brain=brain,
         paths=paths,
@@ -270,14 +277,15 @@ class TwinRobot:
         )
         # The twin's FirmwareTwin made its own core from the same config and learner.
         self.logger = robot_logger(config.name, config.paths.log)
-        self.tracking = TrackingClient(
-            config.tracking.url,
-            config.marker_id,
-            config.arena_key,
-            config.tracking.timeout_s,
-            config.tracking.retries,
+        key = load_key_file(config.paths.key)  # made at its "build" (robot_key_for)
+        self.tracking = tracking_client(config, key)
+        authority = public_key_from_hex(config.arena_public_key, "arena_public_key")
+        keeper = CertificateKeeper(
+            tracking_client(config, key), authority, clock=lambda: world.time
         )
-        self.agent = SimTimeMatingAgent(config, genome, self.logger, mating_seed)
+        self.agent = SimTimeMatingAgent(
+            config, genome, self.logger, credentials_from(key, authority, keeper), mating_seed
+        )
         self.evaluations: list[EvaluationPoint] = []
         self.state = ""
         self.first_fertile: tuple[float, float] | None = None  # (sim t, wall s)
@@ -345,10 +353,11 @@ class LifeRun:
             f"build pack {pack} ({len(summary.files)} files, {summary.mass_g:.0f} g PLA)",
             pack=str(pack),
         )
+        arena.client.register_robot(marker, name, robot_key_for(folder))
         config = life_config(
             load_config(pack / "robot.toml"),
             arena.url,
-            arena.keys.arena,
+            arena.public_key,
             genome_path,
             folder,
             ports[name],
@@ -385,7 +394,6 @@ class LifeRun:
     def _tick_robot(self, r: TwinRobot, world: World, feed: GroundTruthFeed) -> None:
         t = world.time
         out = r.twin.tick()
-        arena_client = feed.arena
         if out.window_started is not None:
             feed.flush()
             r.tracking.start_window()
@@ -410,7 +418,8 @@ class LifeRun:
         if state != r.state:
             r.state = state
             try:
-                arena_client.report_state(r.marker, state)
+                if not r.tracking.report_state(state):
+                    raise ArenaError(f"report_state: {r.tracking.last_error}")
             except ArenaError as error:
                 self.say(f"warning: {error}")
             if state == "fertile" and r.first_fertile is None:
@@ -502,7 +511,7 @@ class LifeRun:
         packs = self.out / "build-packs"
         # The newborn gets the next free marker (the parents have 1 and 2).
         marker = max(r.marker for r in self.robots) + 1
-        arena.client.register_robot(marker, name)
+        arena.client.register_robot(marker, name, robot_key_for(self.out / "robots" / name))
         arena.client.build_pack(child_id, packs, marker)
         self.child_pack = packs / name
         pack_config = load_config(self.child_pack / "robot.toml")
@@ -521,7 +530,7 @@ class LifeRun:
         config = life_config(
             pack_config,
             arena.url,
-            arena.keys.arena,
+            arena.public_key,
             genome_path,
             folder,
             ports["child"],

@@ -1,16 +1,18 @@
 """The real arena server for a life run: `python -m arena serve` on loopback, and its HTTP API.
 
 The server runs as its own process (as on the arena PC) with a generated arena.toml: its data
-folder under the run's output, an admin, a tracker and an arena key, the 2016 TCP protocol
-off, and `time_source = "fixes"`, so the arena's clock is the simulation time of the fixes the
-twin pushes. `ArenaClient` is the twin's side of the API (pushing fixes, reading offspring,
-fetching build packs); the robots talk to the server through the firmware's own clients.
+folder under the run's output, an admin and a tracker key, its signing key made beforehand (so
+the twin's robots can pin its public key, as robot.toml does), the 2016 TCP protocol off, and
+`time_source = "fixes"`, so the arena's clock is the simulation time of the fixes the twin
+pushes. `ArenaClient` is the twin's side of the API (pushing fixes, reading offspring, fetching
+build packs); the robots talk to the server through the firmware's own clients.
 """
 
 from __future__ import annotations
 
 import io
 import json
+import os
 import secrets
 import socket
 import subprocess
@@ -26,6 +28,8 @@ from types import TracebackType
 from typing import Any
 
 from arena.fix import Fix
+from arena.server.authority import ArenaAuthority
+from arena.server.config import DEFAULT_CERTIFICATE_HOURS
 
 KEY_HEADER = "X-Arena-Key"
 # Safety nets on a busy machine, not decisions: a run only fails on them when the server is
@@ -41,16 +45,16 @@ class ArenaError(RuntimeError):
 
 @dataclass(frozen=True)
 class ArenaKeys:
-    """The run's keys: admin (everything), tracker (push fixes), arena (robots, mating)."""
+    """The run's operator keys: admin (everything), tracker (push fixes). The robots have
+    their own key pairs."""
 
     admin: str
     tracker: str
-    arena: str
 
     @classmethod
     def generate(cls) -> ArenaKeys:
         """Fresh random keys."""
-        return cls(secrets.token_hex(16), secrets.token_hex(16), secrets.token_hex(16))
+        return cls(secrets.token_hex(16), secrets.token_hex(16))
 
 
 def free_port() -> int:
@@ -91,7 +95,6 @@ def arena_toml(
         "[auth]",
         f'admin_key = "{keys.admin}"',
         f'tracker_key = "{keys.tracker}"',
-        f'arena_key = "{keys.arena}"',
         "",
         "[tracking]",
         'time_source = "fixes"  # the arena clock is the simulation time of the pushed fixes',
@@ -111,7 +114,12 @@ class ArenaProcess:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.config_path = folder / "arena.toml"
-        self.config_path.write_text(arena_toml(folder / "data", self.port, keys, robots))
+        text = arena_toml(folder / "data", self.port, keys, robots)
+        fd = os.open(self.config_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:  # it holds the operator keys
+            handle.write(text)
+        authority = ArenaAuthority.in_folder(folder / "data", DEFAULT_CERTIFICATE_HOURS)
+        self.public_key = authority.public_hex  # what the robots pin
         self.log_path = folder / "arena-server.log"
         self._log = self.log_path.open("wb")
         self.process = subprocess.Popen(
@@ -214,18 +222,15 @@ class ArenaClient:
         }
         self._call("POST", "/api/tracking/fixes", body, self.keys.tracker)
 
-    def report_state(self, marker: int, state: str) -> None:
-        """POST a robot's life state (for the dashboard)."""
-        self._call("POST", f"/api/robots/{marker}/state", {"state": state}, self.keys.arena)
-
     def offspring(self, child_id: int) -> dict[str, Any]:
         """GET /api/offspring/<id>: the child's genome, lineage and parent offers."""
         found: dict[str, Any] = self.get(f"/api/offspring/{child_id}")
         return found
 
-    def register_robot(self, marker: int, name: str) -> None:
-        """PUT /api/robots/<marker> (admin): make a newborn known to the tracker by name."""
-        self._call("PUT", f"/api/robots/{marker}", {"name": name}, self.keys.admin)
+    def register_robot(self, marker: int, name: str, public_key: str) -> None:
+        """PUT /api/robots/<marker> (admin): make a robot known by name and public key."""
+        body = {"name": name, "public_key": public_key}
+        self._call("PUT", f"/api/robots/{marker}", body, self.keys.admin)
 
     def build_pack(self, child_id: int, folder: Path, marker: int) -> list[Path]:
         """GET /api/offspring/<id>/build.zip for this marker and unpack it into `folder`."""

@@ -15,6 +15,7 @@ import logging
 
 from firmware.config import RobotConfig
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot, read_body_text
+from firmware.mating.credentials import MatingCredentials
 from firmware.mating.handshake import Agreement, Handshake
 from firmware.mating.selection import PeerInfo
 from genome.genome import Genome
@@ -24,9 +25,14 @@ class SimTimeMatingAgent(MatingAgent):
     """A MatingAgent whose rounds advance by `step(now)` (simulation time), with no thread."""
 
     def __init__(
-        self, config: RobotConfig, genome: Genome, logger: logging.Logger, seed: int
+        self,
+        config: RobotConfig,
+        genome: Genome,
+        logger: logging.Logger,
+        credentials: MatingCredentials,
+        seed: int,
     ) -> None:
-        super().__init__(config, genome, logger, seed=seed)
+        super().__init__(config, genome, logger, credentials, seed=seed)
         self.now = 0.0
         # The transport's read budget and per-sender rates count simulation seconds here, so
         # how fast the machine runs the twin cannot change which messages are read.
@@ -45,6 +51,8 @@ class SimTimeMatingAgent(MatingAgent):
         if self.busy or self._closing.is_set():
             return False
         self._stop.clear()
+        if not self._certified():
+            return True  # the round ended at once (event no_partner), as a thread's would
         me = PeerInfo(self.config.marker_id, self.config.name, snapshot.fitness, self.genome.body)
         self._handshake = Handshake(
             me, self.now, self._rng, self.selector, self.timing, self.body_text, read_body_text

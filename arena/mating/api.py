@@ -14,7 +14,7 @@ from flask import Blueprint, Response, jsonify, request, send_file
 
 from arena.mating.service import MatingService, OfferRefusedError
 from arena.mating.store import OfferRow, OffspringRow
-from arena.server.api.context import require_admin, service
+from arena.server.api.context import require_admin, require_signed_robot, service
 from arena.server.api.errors import ApiError
 from arena.server.api.validation import json_object
 from hardware.cad.dims import REFERENCE_MARKER_IDS
@@ -70,11 +70,12 @@ def _parent(half: OfferRow) -> dict[str, Any]:
 
 @mating.post("/mating/offers")
 def post_offer() -> tuple[Response, int]:
-    """A robot's signed half of an agreed pair."""
+    """A robot's half of an agreed pair, signed with its own key."""
     svc = mating_service()
+    signer = require_signed_robot()
     data = json_object(request)
     try:
-        answer = svc.offer(data)
+        answer = svc.offer(data, signer)
     except OfferRefusedError as exc:
         raise ApiError(exc.status, exc.message) from None
     return jsonify(answer.to_json()), answer.http_status

@@ -1,13 +1,14 @@
-"""The mating server: checks signed offers, pairs the two halves, makes and stores the child.
+"""The mating server: takes robots' offers, pairs the two halves, makes and stores the child.
 
-An offer (firmware.mating.offers) is authenticated with the arena key (HMAC, time window,
-nonce cache), its genome parsed and held to the hardware limits, then stored. When a pair's
-second half arrives both must name each other; the child is then made with
-genome.variation.reproduce, parent A being the lower robot id and the seed derived from the
-pair id (so the same pair always makes the same child, in whichever order the halves came),
-checked against the limits again and stored with the pair's result in one transaction.
-With reproduction stopped (the kill switch, persisted) offers are still stored but no child
-is made; starting again makes the children of every complete pair. So does a restart.
+An offer (firmware.mating.offers) comes in a request signed by the offering robot's own key
+(the API checks it: arena.server.api.context), names that robot, has its genome parsed and
+held to the hardware limits, then stored. When a pair's second half arrives both must name
+each other; the child is then made with genome.variation.reproduce, parent A being the lower
+robot id and the seed derived from the pair id (so the same pair always makes the same
+child, in whichever order the halves came), checked against the limits again and stored with
+the pair's result in one transaction. With reproduction stopped (the kill switch, persisted)
+offers are still stored but no child is made; starting again makes the children of every
+complete pair. So does a restart.
 """
 
 from __future__ import annotations
@@ -25,13 +26,6 @@ from pathlib import Path
 from typing import Any
 
 from arena.mating.store import MatingRow, MatingStore, NewChild, OfferRow, OffspringRow
-from firmware.mating.envelope import (
-    EnvelopeError,
-    ReplayError,
-    ReplayGuard,
-    SignatureError,
-    open_envelope,
-)
 from firmware.mating.messages import MAX_NAME, MAX_ROBOT, pair_robots
 from genome.formats.canonical_json import parse_json, write_json
 from genome.formats.common import GenomeFileError
@@ -106,9 +100,7 @@ class MatingService:
     def __init__(
         self,
         data_dir: Path,
-        arena_key: str | None,
         limits: Limits = DEFAULT_LIMITS,
-        replay_window_s: float = 30.0,
         clock: Callable[[], float] = time.time,
         eligibility: Eligibility | None = None,
     ) -> None:
@@ -116,12 +108,9 @@ class MatingService:
         self.store = MatingStore(data_dir)
         self.eligibility = eligibility
         self.data_dir = data_dir
-        self.arena_key = arena_key
         self.limits = limits
         self.variation = VariationConfig(limits=limits)
-        self._guard = ReplayGuard(replay_window_s)
         self._clock = clock
-        self._lock = threading.Lock()
         self._making = threading.Lock()
         self.complete_pending()
 
@@ -157,24 +146,6 @@ class MatingService:
         }
 
     # --- offers --------------------------------------------------------------------------
-
-    def _authenticate(self, data: Any) -> dict[str, Any]:
-        if not self.arena_key:
-            raise OfferRefusedError(
-                403, "mating offers need an arena key on the server ([auth] arena_key)"
-            )
-        try:
-            opened = open_envelope(self.arena_key, data)
-        except SignatureError as exc:
-            raise OfferRefusedError(403, str(exc)) from None
-        except EnvelopeError as exc:
-            raise OfferRefusedError(401, f"unauthenticated: {exc}") from None
-        try:
-            with self._lock:
-                self._guard.check(opened, self._clock())
-        except ReplayError as exc:
-            raise OfferRefusedError(403, f"replay refused: {exc}") from None
-        return opened.body
 
     def _read_offer(self, body: dict[str, Any]) -> tuple[OfferRow, Genome]:
         if body.get("kind") != "offer":
@@ -233,10 +204,16 @@ class MatingService:
         )
         return row, genome
 
-    def offer(self, data: Any) -> OfferAnswer:
-        """Take one signed offer (the parsed JSON body of the request); OfferRefusedError if not."""
-        body = self._authenticate(data)
+    def offer(self, body: Any, signer: int) -> OfferAnswer:
+        """Take one offer (the parsed JSON body of a request that robot `signer`'s key signed:
+        the API checks the signature); OfferRefusedError if not."""
+        if not isinstance(body, dict):
+            raise OfferRefusedError(400, "body: must be a JSON object")
         row, _ = self._read_offer(body)
+        if row.robot != signer:
+            raise OfferRefusedError(
+                403, f"body.robot: {row.robot} is not robot {signer}, whose key signed the offer"
+            )
         if self.eligibility is not None and not any(
             h.robot == row.robot for h in self.store.halves(row.pair)
         ):  # a new half (a repeated one is answered as before, whatever the robot does now)

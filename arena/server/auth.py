@@ -1,24 +1,38 @@
-"""Keys: who may call what. Keys travel in the X-Arena-Key header; only hashes are stored."""
+"""Who may call what: the operators' keys (admin, tracker) and the robots' signed requests.
+
+The admin and tracker keys are bearer keys in the X-Arena-Key header, for the arena PC's own
+programs and the operator (on loopback or a trusted link: docs/security.md). Robots never
+send a key: each request is signed with the robot's own Ed25519 key
+(firmware.credentials.signed_requests) and checked against the public key the arena
+registered for that marker, inside a replay window with a memory of nonces.
+"""
 
 from __future__ import annotations
 
-import hashlib
 import hmac
 import logging
 import os
 import secrets
+import threading
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from firmware.credentials import (
+    CredentialError,
+    RequestSignatureError,
+    SignedRequest,
+    public_key_from_hex,
+    read_signature,
+    verify_request,
+)
+from firmware.mating.envelope import ReplayError, ReplayGuard
+
 KEY_HEADER = "X-Arena-Key"
 ADMIN_KEY_FILE = "admin-key"
+REPLAY_WINDOW_S = 30.0
 
 log = logging.getLogger(__name__)
-
-
-def hash_key(key: str) -> str:
-    """The stored form of a key (SHA-256, hex)."""
-    return hashlib.sha256(key.encode("utf-8")).hexdigest()
 
 
 def _same(key: str | None, expected: str | None) -> bool:
@@ -29,11 +43,10 @@ def _same(key: str | None, expected: str | None) -> bool:
 
 @dataclass(frozen=True)
 class Keys:
-    """The admin key, the tracker key and the shared arena key (robots' keys live per robot)."""
+    """The admin key and the tracker key (robots' public keys live per robot)."""
 
     admin: str
     tracker: str | None = None
-    arena: str | None = None
 
     def is_admin(self, key: str | None) -> bool:
         """Whether key is the admin key."""
@@ -43,17 +56,63 @@ class Keys:
         """Whether key may push fixes: the admin or the tracker key."""
         return self.is_admin(key) or _same(key, self.tracker)
 
-    def may_act_for(self, key: str | None, robot_key_hash: str | None) -> bool:
-        """Whether key may act for a robot: admin, the arena key, or the robot's own key.
 
-        A robot without its own key is open when no arena key is configured, as the 2016
-        robots were (they had no keys at all).
+class DeniedError(Exception):
+    """A request that may not do what it asks: status 401 (no credentials) or 403."""
+
+    def __init__(self, status: int, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+        self.message = message
+
+
+class RequestVerifier:
+    """Checks robots' signed requests; one nonce memory for the whole server (thread-safe)."""
+
+    def __init__(self, window_s: float = REPLAY_WINDOW_S) -> None:
+        self._guard = ReplayGuard(window_s)
+        self._lock = threading.Lock()
+
+    def signer(
+        self,
+        headers: Mapping[str, str],
+        public_key_of: Callable[[int], str | None],
+        method: str,
+        target: str,
+        body: bytes,
+        now: float,
+    ) -> int | None:
+        """The marker whose key signed this request; None when it carries no signature.
+
+        public_key_of gives a marker's registered key (None: none); DeniedError (401/403) when the
+        signature is malformed, by an unknown or unregistered robot, wrong, stale or replayed.
         """
-        if self.is_admin(key) or _same(key, self.arena):
-            return True
-        if robot_key_hash is not None:
-            return key is not None and hmac.compare_digest(hash_key(key), robot_key_hash)
-        return self.arena is None
+        try:
+            claim = read_signature(headers)
+        except RequestSignatureError as error:
+            raise DeniedError(401, str(error)) from None
+        if claim is None:
+            return None
+        key_text = public_key_of(claim.marker)
+        if key_text is None:
+            raise DeniedError(
+                403, f"robot {claim.marker} has no public key registered with this arena"
+            )
+        self._check(claim, key_text, method, target, body, now)
+        return claim.marker
+
+    def _check(
+        self, claim: SignedRequest, key_text: str, method: str, target: str, body: bytes, now: float
+    ) -> None:
+        try:
+            verify_request(claim, public_key_from_hex(key_text), method, target, body)
+        except (RequestSignatureError, CredentialError) as error:
+            raise DeniedError(403, str(error)) from None
+        try:
+            with self._lock:
+                self._guard.check(claim.t, claim.nonce, now)
+        except ReplayError as error:
+            raise DeniedError(403, f"replay refused: {error}") from None
 
 
 def load_or_create_admin_key(configured: str | None, data_dir: Path) -> str:

@@ -1,4 +1,5 @@
-"""`python -m arena serve`: the HTTP API and dashboard, the 2016 TCP protocol, the camera."""
+"""`python -m arena serve`: the HTTP API and dashboard, the 2016 TCP protocol, the camera;
+`python -m arena keys`: the arena's public key."""
 
 from __future__ import annotations
 
@@ -11,14 +12,16 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from arena.server.authority import ArenaAuthority
 from arena.server.config import TIME_SOURCES, CameraConfig, ConfigError, ServerConfig, load_config
 from arena.server.store import StoreError
+from firmware.credentials import CredentialError
 
 log = logging.getLogger("arena.serve")
 
 
 def register(subparsers: Any) -> None:
-    """Add the `serve` command to the arena's argument parser."""
+    """Add the `serve` and `keys` commands to the arena's argument parser."""
     serve = subparsers.add_parser(
         "serve",
         help="run the tracking and fitness server (HTTP API, dashboard, 2016 TCP protocol)",
@@ -44,6 +47,28 @@ def register(subparsers: Any) -> None:
         "recordings, replays, the twin)",
     )
     serve.set_defaults(run=run_serve)
+    keys = subparsers.add_parser(
+        "keys",
+        help="print the arena's public key (robots pin it as arena_public_key)",
+        description="Print the public key of the arena's signing key (DATA/arena-signing.key, "
+        "made here if missing), which robots pin as arena_public_key in robot.toml.",
+    )
+    keys.add_argument("--config", type=Path, help="arena.toml (for its data folder)")
+    keys.add_argument("--data", type=Path, help="data folder (default ./arena-data)")
+    keys.set_defaults(run=run_keys)
+
+
+def run_keys(args: argparse.Namespace) -> int:
+    """Print the arena's public key."""
+    try:
+        config = load_config(args.config) if args.config else ServerConfig()
+        config = config.with_overrides(data_dir=args.data)
+        authority = ArenaAuthority.in_folder(config.data_dir, config.certificate_hours)
+    except (ConfigError, CredentialError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f'arena_public_key = "{authority.public_hex}"')
+    return 0
 
 
 def _config(args: argparse.Namespace) -> ServerConfig:
@@ -79,7 +104,7 @@ def run_serve(args: argparse.Namespace) -> int:
 
     try:
         server = ArenaServer(config)
-    except (StoreError, ServeError) as exc:
+    except (StoreError, ServeError, CredentialError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     signal.signal(signal.SIGTERM, _terminate)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import stat
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -11,6 +12,7 @@ from typing import Any
 
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA, MatingArea
 from arena.server.trails import TrailParams
+from firmware.credentials.keys import PUBLIC_KEY_RE
 from firmware.tracking import ARENA_HTTP_PORT
 
 DEFAULT_PORT = ARENA_HTTP_PORT
@@ -18,6 +20,7 @@ LEGACY_PORT_2016 = 7890  # the 2016 robots' port, when the protocol is asked for
 DEFAULT_DATA_DIR = Path("arena-data")
 LEGACY_UNITS = ("metres", "normalised")
 TIME_SOURCES = ("wall", "fixes")
+DEFAULT_CERTIFICATE_HOURS = 24.0  # a lab day: a revoked robot's certificate lapses by the next
 
 
 class ConfigError(Exception):
@@ -26,12 +29,13 @@ class ConfigError(Exception):
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """A robot known in advance: its marker id, name, (optional) own key, and whether it is a
-    2016 robot that may use the keyless TCP protocol while keys are configured."""
+    """A robot known in advance: its marker id, name, (optional) Ed25519 public key (64 hex
+    digits; the private key stays on the robot), and whether it is a 2016 robot that may use
+    the keyless TCP protocol while keys are configured."""
 
     marker: int
     name: str | None = None
-    key: str | None = None
+    public_key: str | None = None
     legacy: bool = False
 
 
@@ -69,8 +73,8 @@ class ServerConfig:
     legacy_port: int | None = None  # the 2016 protocol is off unless arena.toml asks for it
     data_dir: Path = DEFAULT_DATA_DIR
     admin_key: str | None = None
-    arena_key: str | None = None
     tracker_key: str | None = None
+    certificate_hours: float = DEFAULT_CERTIFICATE_HOURS
     robots: tuple[RobotConfig, ...] = ()
     arena: ArenaGeometry = field(default_factory=ArenaGeometry)
     trail: TrailParams = field(default_factory=TrailParams)
@@ -84,7 +88,7 @@ class ServerConfig:
     @property
     def keyed(self) -> bool:
         """Whether any key is configured (then the keyless 2016 protocol is limited)."""
-        return bool(self.arena_key or self.tracker_key or any(r.key for r in self.robots))
+        return bool(self.tracker_key or any(r.public_key for r in self.robots))
 
     def legacy_markers(self) -> frozenset[int] | None:
         """The markers the 2016 protocol may serve: every one (None) when no key is set,
@@ -161,15 +165,19 @@ def _robots(data: Mapping[str, Any], where: str) -> tuple[RobotConfig, ...]:
         legacy = entry.get("legacy", False)
         if not isinstance(legacy, bool):
             raise ConfigError(f"{here}: legacy must be true or false, got {legacy!r}")
-        name, key = _text(entry, "name", here), _text(entry, "key", here)
-        robots[marker] = RobotConfig(marker, name, key, legacy)
+        name, public_key = _text(entry, "name", here), _text(entry, "public_key", here)
+        if public_key is not None and PUBLIC_KEY_RE.fullmatch(public_key) is None:
+            raise ConfigError(
+                f"{here}: public_key must be 64 lower-case hex digits (an Ed25519 key)"
+            )
+        robots[marker] = RobotConfig(marker, name, public_key, legacy)
     return tuple(robots.values())
 
 
 # Every key arena.toml may hold, per table: anything else is a typo and is refused.
 KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "server": ("host", "port", "legacy_tcp_port", "data_dir", "threads"),
-    "auth": ("admin_key", "arena_key", "tracker_key"),
+    "auth": ("admin_key", "tracker_key", "certificate_hours"),
     "arena": ("size_x_m", "size_y_m", "mating_x_m", "mating_y_m", "mating_radius_m"),
     "tracking": (
         "smoothing_s",
@@ -180,7 +188,19 @@ KNOWN_KEYS: dict[str, tuple[str, ...]] = {
         "time_source",
     ),
     "camera": ("source", "calibration", "marker_height_m"),
-    "robots": ("marker", "name", "key", "legacy"),
+    "robots": ("marker", "name", "public_key", "legacy"),
+}
+
+# Keys of earlier versions, refused with what replaced them.
+RETIRED_KEYS: dict[tuple[str, str], str] = {
+    ("auth", "arena_key"): (
+        "robots no longer share an arena key: each robot has its own key pair and the arena "
+        "signs certificates of their public keys (docs/security.md); remove arena_key"
+    ),
+    ("robots", "key"): (
+        "robots have their own key pairs now: give the robot's public_key "
+        "(`tol-firmware keygen` on the robot prints it; docs/security.md)"
+    ),
 }
 
 
@@ -198,6 +218,8 @@ def _refuse_unknown(data: Mapping[str, Any], where: str) -> None:
                 continue
             table = f"[{name}]" if isinstance(value, dict) else f"robots[{i}]"
             for key in entry:
+                if (name, key) in RETIRED_KEYS:
+                    raise ConfigError(f"{where}: {table}: {key}: {RETIRED_KEYS[name, key]}")
                 if key not in keys:
                     raise ConfigError(
                         f"{where}: {table}: unknown key {key!r} (known: {', '.join(keys)})"
@@ -263,8 +285,10 @@ def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfi
         legacy_port=legacy or None,
         data_dir=base / data_dir if data_dir else defaults.data_dir,
         admin_key=_text(auth, "admin_key", f"{where}: [auth]"),
-        arena_key=_text(auth, "arena_key", f"{where}: [auth]"),
         tracker_key=_text(auth, "tracker_key", f"{where}: [auth]"),
+        certificate_hours=_number(
+            auth, "certificate_hours", DEFAULT_CERTIFICATE_HOURS, f"{where}: [auth]", 0.01
+        ),
         robots=_robots(data, where),
         arena=geometry,
         trail=trail,
@@ -285,4 +309,11 @@ def load_config(path: Path) -> ServerConfig:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: {exc}") from exc
-    return parse_config(data, str(path), path.parent)
+    config = parse_config(data, str(path), path.parent)
+    mode = path.stat().st_mode
+    if (config.admin_key or config.tracker_key) and mode & (stat.S_IRWXG | stat.S_IRWXO):
+        raise ConfigError(
+            f"{path}: holds [auth] keys but its mode {stat.S_IMODE(mode):04o} lets others read "
+            f"them (chmod 600 {path})"
+        )
+    return config

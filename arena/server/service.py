@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import logging
+import time
+from collections.abc import Callable
 
 from arena.mating.service import MatingService
-from arena.server.auth import Keys, hash_key, load_or_create_admin_key
+from arena.server.auth import Keys, RequestVerifier, load_or_create_admin_key
+from arena.server.authority import ArenaAuthority
 from arena.server.config import ServerConfig
 from arena.server.store import Store
 from arena.server.tracker import Flusher, Tracker, UnknownRobotError, wall_clock
@@ -24,22 +27,31 @@ class ArenaService:
         clock = wall_clock if config.time_source == "wall" else None
         self.tracker = Tracker(config, self.store, clock)
         self.keys = Keys(
-            load_or_create_admin_key(config.admin_key, config.data_dir),
-            config.tracker_key,
-            config.arena_key,
+            load_or_create_admin_key(config.admin_key, config.data_dir), config.tracker_key
         )
+        self.authority = ArenaAuthority.in_folder(config.data_dir, config.certificate_hours)
+        self.verifier = RequestVerifier()
+        # Signatures and certificates are dated by the real clock, as robots date them.
+        self.wall: Callable[[], float] = time.time
         for robot in config.robots:
-            self.tracker.register(
-                robot.marker, robot.name, None if robot.key is None else hash_key(robot.key)
-            )
+            self.tracker.register(robot.marker, robot.name, robot.public_key)
         self._flusher = Flusher(self.tracker, config.flush_interval_s)
         self._flusher.start()
         self.mating: MatingService | None = MatingService(
-            config.data_dir, config.arena_key, eligibility=self.mating_eligibility
+            config.data_dir, eligibility=self.mating_eligibility
         )
         self._closed = False
-        if config.arena_key is None and not any(r.key for r in config.robots):
-            log.warning("no arena or robot keys configured: robot endpoints are open")
+        if self.robots_open:
+            log.warning(
+                "no tracker key and no robot public keys: robot endpoints are open "
+                "(mating offers still need a signing robot)"
+            )
+
+    @property
+    def robots_open(self) -> bool:
+        """Whether robots may call their endpoints unsigned: only in an arena with no tracker
+        key and no registered public key (a bench or a 2016 setup)."""
+        return self.config.tracker_key is None and not self.tracker.any_public_key()
 
     def mating_eligibility(self, marker: int) -> tuple[int, str] | None:
         """Offers come only from robots this arena knows that have reported fertility (its

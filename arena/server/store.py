@@ -104,6 +104,12 @@ MIGRATIONS: tuple[str, ...] = (
     ALTER TABLE evaluations ADD COLUMN valid INTEGER;
     ALTER TABLE evaluations ADD COLUMN reason TEXT;
     """,
+    # 3 -> 4: robots are known by their Ed25519 public keys; the hashes of the shared-secret
+    # keys of before are dropped (those keys no longer open anything).
+    """
+    ALTER TABLE robots ADD COLUMN public_key TEXT;
+    UPDATE robots SET key_hash = NULL;
+    """,
 )
 
 
@@ -117,7 +123,7 @@ class RobotRow:
 
     marker: int
     name: str | None
-    key_hash: str | None
+    public_key: str | None
     state: str | None
     state_t: float | None
     path: float
@@ -215,19 +221,26 @@ class Store:
                 "INSERT OR IGNORE INTO robots (marker, created_t) VALUES (?, ?)", (marker, now)
             )
 
-    def set_identity(self, marker: int, name: str | None, key_hash: str | None, now: float) -> None:
-        """Set a robot's name and key hash (None keeps the stored value)."""
+    def set_identity(
+        self, marker: int, name: str | None, public_key: str | None, now: float
+    ) -> None:
+        """Set a robot's name and public key (None keeps the stored value)."""
         with self._lock:
             self._db.execute("BEGIN")
             self._db.execute(
                 "INSERT OR IGNORE INTO robots (marker, created_t) VALUES (?, ?)", (marker, now)
             )
             self._db.execute(
-                "UPDATE robots SET name = COALESCE(?, name), key_hash = COALESCE(?, key_hash) "
-                "WHERE marker = ?",
-                (name, key_hash, marker),
+                "UPDATE robots SET name = COALESCE(?, name), "
+                "public_key = COALESCE(?, public_key) WHERE marker = ?",
+                (name, public_key, marker),
             )
             self._db.execute("COMMIT")
+
+    def clear_public_key(self, marker: int) -> None:
+        """Forget a robot's public key (revoked)."""
+        with self._lock:
+            self._db.execute("UPDATE robots SET public_key = NULL WHERE marker = ?", (marker,))
 
     def set_state(self, marker: int, state: str, t: float) -> None:
         """Record a robot's reported life state."""
@@ -327,7 +340,7 @@ class Store:
         """Every stored robot, by marker."""
         with self._lock:
             rows = self._db.execute(
-                "SELECT marker, name, key_hash, state, state_t, path, anchor_x, anchor_y, "
+                "SELECT marker, name, public_key, state, state_t, path, anchor_x, anchor_y, "
                 "last_t, last_x, last_y, last_heading, created_t FROM robots ORDER BY marker"
             ).fetchall()
         result = []

@@ -85,7 +85,7 @@ class Evaluations:
 class _Robot:
     trail: Trail
     name: str | None = None
-    key_hash: str | None = None
+    public_key: str | None = None
     state: str | None = None
     state_t: float | None = None
     stored_t: float = -math.inf
@@ -139,7 +139,7 @@ class Tracker:
             self._robots[row.marker] = _Robot(
                 Trail.restore(params, state),
                 row.name,
-                row.key_hash,
+                row.public_key,
                 row.state,
                 row.state_t,
                 row.last.t if row.last else -math.inf,
@@ -147,18 +147,19 @@ class Tracker:
             )
         log.info("restored %d robots from %s", len(self._robots), store.path)
 
-    def register(self, marker: int, name: str | None, key_hash: str | None) -> None:
-        """Make a robot known (configured or registered by an admin) with its name and key."""
+    def register(self, marker: int, name: str | None, public_key: str | None) -> None:
+        """Make a robot known (configured or registered by an admin) with its name and public
+        key (None keeps what is known)."""
         with self._lock:
             robot = self._robots.get(marker)
             if robot is None:
                 robot = self._new_robot(marker)
             if name is not None:
                 robot.name = name
-            if key_hash is not None:
-                robot.key_hash = key_hash
+            if public_key is not None:
+                robot.public_key = public_key
             if self._store is not None:
-                self._store.set_identity(marker, name, key_hash, self.now())
+                self._store.set_identity(marker, name, public_key, self.now())
 
     def _new_robot(self, marker: int) -> _Robot:
         now = self.now()
@@ -184,11 +185,26 @@ class Tracker:
         with self._lock:
             return self._robot(marker).state
 
-    def key_hash(self, marker: int) -> str | None:
-        """The robot's own key hash, if it has one."""
+    def public_key(self, marker: int) -> str | None:
+        """The robot's registered public key (64 hex digits), if it has one."""
         with self._lock:
             robot = self._robots.get(marker)
-            return robot.key_hash if robot else None
+            return robot.public_key if robot else None
+
+    def any_public_key(self) -> bool:
+        """Whether any robot has a registered public key (then every robot must sign)."""
+        with self._lock:
+            return any(r.public_key is not None for r in self._robots.values())
+
+    def revoke(self, marker: int) -> bool:
+        """Forget the robot's public key (it must be registered again); False if it had none."""
+        with self._lock:
+            robot = self._robot(marker)
+            had = robot.public_key is not None
+            robot.public_key = None
+            if self._store is not None:
+                self._store.clear_public_key(marker)
+            return had
 
     def ingest(self, fixes: Iterable[Fix]) -> tuple[int, int]:
         """Apply fixes (any markers, any order); returns (accepted, ignored as out of order)."""

@@ -75,7 +75,8 @@ python3 -m venv "$PREFIX/venv"
 ln -sfn "$PREFIX/venv/bin/tol-firmware" "$BIN/tol-firmware"
 
 if [[ -n "$CONFIG" ]]; then
-  install -m 0644 -o "$RUN_USER" -g "$RUN_GROUP" "$CONFIG" "$ETC/robot.toml"
+  # 0600: only the firmware's user reads the robot's config (docs/security.md).
+  install -m 0600 -o "$RUN_USER" -g "$RUN_GROUP" "$CONFIG" "$ETC/robot.toml"
   # The robot's genome ([mating] genome): a relative path is relative to robot.toml, so a
   # build pack's genome.json goes beside it here.
   GENOME="$(python3 -c 'import sys, tomllib
@@ -85,6 +86,11 @@ print(tomllib.load(open(sys.argv[1], "rb")).get("mating", {}).get("genome", ""))
   fi
 elif [[ ! -f "$ETC/robot.toml" ]]; then
   echo "no $ETC/robot.toml yet: copy robot.toml from the robot's build pack there" >&2
+fi
+if [[ -f "$ETC/robot.toml" ]]; then
+  # The robot's own key pair, made here and never copied anywhere (mode 0600, the firmware's
+  # user): prints the public key to register with the arena. A key already there is kept.
+  runuser -u "$RUN_USER" -- "$PREFIX/venv/bin/tol-firmware" keygen --config "$ETC/robot.toml"
 fi
 
 for unit in tol-firmware.service tol-watchdog.service; do

@@ -1,12 +1,12 @@
-"""Mating on the robot: signed UDP handshake between fertile robots, genome upload."""
+"""Mating on the robot: the signed UDP handshake between fertile robots, genome upload."""
 
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot, run_round
 from firmware.mating.envelope import (
     EnvelopeError,
+    EnvelopeOpener,
     ReplayError,
     ReplayGuard,
     SignatureError,
-    open_envelope,
     seal,
 )
 from firmware.mating.handshake import Agreement, Handshake, HandshakeTiming, Outcome
@@ -25,6 +25,7 @@ from firmware.mating.transport import UdpTransport, parse_peer
 __all__ = [
     "Agreement",
     "EnvelopeError",
+    "EnvelopeOpener",
     "Handshake",
     "HandshakeTiming",
     "MateSelector",
@@ -45,7 +46,6 @@ __all__ = [
     "UdpTransport",
     "UploadResult",
     "accept_anyone",
-    "open_envelope",
     "pair_robots",
     "parse_peer",
     "run_round",

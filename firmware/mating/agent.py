@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from firmware.config import RobotConfig
+from firmware.mating.credentials import MatingCredentials
 from firmware.mating.handshake import Agreement, Handshake, HandshakeTiming, Outcome
 from firmware.mating.offers import Offer, OfferClient, UploadResult
 from firmware.mating.selection import PeerInfo, selector_for
@@ -111,6 +112,7 @@ class MatingAgent:
         config: RobotConfig,
         genome: Genome,
         logger: logging.Logger,
+        credentials: MatingCredentials,
         transport: UdpTransport | None = None,
         client: OfferClient | None = None,
         timing: HandshakeTiming | None = None,
@@ -119,13 +121,16 @@ class MatingAgent:
         self.config = config
         self.genome = genome
         self.logger = logger
+        self.credentials = credentials
         mating = config.mating
         if transport is None:
             bind, targets = transport_addresses(config)
-            transport = UdpTransport(config.arena_key, bind, targets, mating.replay_window_s)
+            transport = UdpTransport(
+                credentials.key, credentials.authority, bind, targets, mating.replay_window_s
+            )
         self.transport = transport
         url = mating.server_url or config.tracking.url
-        self.client = client or OfferClient(url, config.arena_key)
+        self.client = client or OfferClient(url, credentials.key)
         self.timing = timing or HandshakeTiming(round_timeout_s=mating.round_timeout_s)
         self.selector = selector_for(
             mating.selection, mating.min_partner_fitness, mating.max_tree_distance
@@ -157,7 +162,20 @@ class MatingAgent:
         """Stop the running round if it has no partner in sight yet."""
         self._stop.set()
 
+    def _certified(self) -> bool:
+        """Give the transport a valid certificate; False (event no_partner) without one."""
+        certificate = self.credentials.certificate()
+        if certificate is None:
+            reason = f"no certificate from the arena: {self.credentials.why_none()}"
+            self.logger.warning("mating round: %s", reason)
+            self.events.put(MatingEvent("no_partner", detail=reason))
+            return False
+        self.transport.certificate = certificate
+        return True
+
     def _round(self, snapshot: Snapshot) -> None:
+        if not self._certified():
+            return
         me = PeerInfo(self.config.marker_id, self.config.name, snapshot.fitness, self.genome.body)
         handshake = Handshake(
             me,

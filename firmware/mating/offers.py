@@ -1,12 +1,12 @@
 """A robot's half of an agreement, sent to the mating server until it is acknowledged.
 
-POST <server>/api/mating/offers with a signed envelope (firmware.mating.envelope) whose body
-is {"kind": "offer", "pair": ..., "robot": 3, "partner": 5, "name": "spider9",
-"fitness": 1.2 | null, "genome": "<canonical JSON genome text>", "heritage": {...} | null}.
-Every attempt is signed afresh (new time and nonce); the server treats the same half sent
-twice as one. 2xx = acknowledged; 4xx (other than 408/429) = refused for good, with the
-server's reason; network errors, 408, 429 and 5xx are retried with a doubling backoff
-(capped) until acknowledged, refused, stopped or past the deadline.
+POST <server>/api/mating/offers, signed with the robot's own key (the X-Tol-* headers of
+firmware.credentials.signed_requests), with the body {"kind": "offer", "pair": ..., "robot":
+3, "partner": 5, "name": "spider9", "fitness": 1.2 | null, "genome": "<canonical JSON genome
+text>", "heritage": {...} | null}. Every attempt is signed afresh (new time and nonce); the
+server treats the same half sent twice as one. 2xx = acknowledged; 4xx (other than 408/429)
+= refused for good, with the server's reason; network errors, 408, 429 and 5xx are retried
+with a doubling backoff (capped) until acknowledged, refused, stopped or past the deadline.
 """
 
 from __future__ import annotations
@@ -15,12 +15,13 @@ import json
 import threading
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from firmware.mating.envelope import encode, seal
+from firmware.credentials import RobotKey, sign_request
 
 OFFERS_PATH = "/api/mating/offers"
 RETRYABLE = (408, 425, 429)  # 425: the arena has not heard this robot is fertile yet
@@ -39,7 +40,7 @@ class Offer:
     heritage: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """The envelope body."""
+        """The request body."""
         return {
             "kind": "offer",
             "pair": self.pair,
@@ -64,12 +65,12 @@ class UploadResult:
 
 
 class OfferClient:
-    """Sends offers to one mating server, signed with the arena key."""
+    """Sends offers to one mating server, signed with the robot's key."""
 
     def __init__(
         self,
         url: str,
-        key: str,
+        key: RobotKey,
         timeout_s: float = 5.0,
         first_backoff_s: float = 0.2,
         max_backoff_s: float = 5.0,
@@ -83,12 +84,14 @@ class OfferClient:
         self._wall = wall_clock
 
     def _attempt(self, offer: Offer) -> tuple[int, Any, str | None]:
-        data = encode(seal(self.key, offer.to_json(), self._wall()))
+        data = json.dumps(offer.to_json(), separators=(",", ":"), allow_nan=False).encode()
+        target = urllib.parse.urlsplit(self.url).path
+        signature = sign_request(self.key, offer.robot, "POST", target, data, self._wall())
         request = urllib.request.Request(
             self.url,
             data=data,
             method="POST",
-            headers={"Content-Type": "application/json", "Accept": "application/json"},
+            headers={"Content-Type": "application/json", "Accept": "application/json"} | signature,
         )
         try:
             with urllib.request.urlopen(request, timeout=self.timeout_s) as response:

@@ -1,17 +1,19 @@
 """UDP transport of the handshake: signed envelopes, broadcast or a fixed list of peers.
 
 Every message goes to every target (the broadcast address, or each peer); receivers keep
-what is addressed to them. Incoming datagrams that are not signed with the arena key, are
-stale or repeat a nonce are dropped and counted (`rejected`). For tests and benchmarks the
-transport can lose and duplicate incoming datagrams at random (`drop_probability`,
-`duplicate_probability`, with a seeded generator), as a busy Wi-Fi does.
+what is addressed to them. Each is signed with the robot's own key and carries its arena
+certificate (firmware.mating.envelope). Incoming datagrams that are not signed by a robot
+the arena certified, are stale or repeat a nonce are dropped and counted (`rejected`). For
+tests and benchmarks the transport can lose and duplicate incoming datagrams at random
+(`drop_probability`, `duplicate_probability`, with a seeded generator), as a busy Wi-Fi
+does.
 
 A flood on the mating port must not take the control loop's time (the handshake thread
 shares the interpreter with the 50 Hz loop). So the work is bounded: a datagram is first
-checked without parsing (its size, the envelope's opening bytes and a 64-hex-digit MAC at
-its end: `looks_signed`); each sender gets SENDER_RATE verifications a second (a robot sends
-a few); and at most BUDGET_PER_S datagrams a second are read at all, the rest waiting in the
-kernel's socket buffer, which drops them when full.
+checked without parsing (its size, the envelope's opening bytes and a 128-hex-digit
+signature at its end: `looks_signed`); each sender gets SENDER_RATE verifications a second
+(a robot sends a few); and at most BUDGET_PER_S datagrams a second are read at all, the rest
+waiting in the kernel's socket buffer, which drops them when full.
 """
 
 from __future__ import annotations
@@ -24,13 +26,15 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 
 import numpy as np
+from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
 
+from firmware.credentials import Certificate, RobotKey
 from firmware.mating.envelope import (
     EnvelopeError,
+    EnvelopeOpener,
     ReplayGuard,
     decode,
     encode,
-    open_envelope,
     seal,
 )
 from firmware.mating.messages import Message, MessageError, message_from_json
@@ -39,9 +43,9 @@ MAX_DATAGRAM = 65_507
 MAX_ENVELOPE_BYTES = 16_384  # a hello with a 50-part body's RoboGen text is under 4 KB
 BUDGET_PER_S = 2_000  # datagrams read a second, junk included
 SENDER_RATE = 50.0  # verifications a second per sender address (burst: as many)
-_HEAD = b'{"v":1,"t":'
-_MAC_TAIL = re.compile(rb',"mac":"[0-9a-f]{64}"\}')
-_MAC_TAIL_BYTES = len(b',"mac":""}') + 64
+_HEAD = b'{"v":2,"t":'
+_SIG_TAIL = re.compile(rb',"sig":"[0-9a-f]{128}"\}')
+_SIG_TAIL_BYTES = len(b',"sig":""}') + 128
 
 Address = tuple[str, int]
 
@@ -49,9 +53,9 @@ Address = tuple[str, int]
 def looks_signed(data: bytes) -> bool:
     """Whether a datagram has an envelope's shape (checked before any JSON is parsed)."""
     return (
-        len(_HEAD) + _MAC_TAIL_BYTES <= len(data) <= MAX_ENVELOPE_BYTES
+        len(_HEAD) + _SIG_TAIL_BYTES <= len(data) <= MAX_ENVELOPE_BYTES
         and data.startswith(_HEAD)
-        and _MAC_TAIL.fullmatch(data, len(data) - _MAC_TAIL_BYTES) is not None
+        and _SIG_TAIL.fullmatch(data, len(data) - _SIG_TAIL_BYTES) is not None
     )
 
 
@@ -85,11 +89,15 @@ def parse_peer(text: str) -> Address:
 
 
 class UdpTransport:
-    """One robot's UDP socket for the handshake."""
+    """One robot's UDP socket for the handshake.
+
+    It signs with `key` and sends only once it has its `certificate` (the agent sets it when
+    the arena has issued one); it accepts what robots certified by `authority` signed."""
 
     def __init__(
         self,
-        key: str,
+        key: RobotKey,
+        authority: Ed25519PublicKey,
         bind: Address,
         targets: Sequence[Address],
         replay_window_s: float = 30.0,
@@ -100,12 +108,13 @@ class UdpTransport:
         clock: Callable[[], float] = time.monotonic,
         budget_per_s: int = BUDGET_PER_S,
         sender_rate: float = SENDER_RATE,
+        certificate: Certificate | None = None,
     ) -> None:
-        if not key:
-            raise ValueError("the mating handshake needs the arena key (arena_key in the config)")
         if not 0.0 <= drop_probability < 1.0 or not 0.0 <= duplicate_probability <= 1.0:
             raise ValueError("drop_probability must be in [0, 1), duplicate_probability in [0, 1]")
         self.key = key
+        self.certificate = certificate
+        self.opener = EnvelopeOpener(authority)
         self.targets = list(targets)
         self.guard = ReplayGuard(replay_window_s)
         self._wall = wall_clock
@@ -134,8 +143,12 @@ class UdpTransport:
         return str(host), int(port)
 
     def send(self, message: Message) -> None:
-        """Sign and send one message to every target (network errors are counted, not raised)."""
-        data = encode(seal(self.key, message.to_json(), self._wall()))
+        """Sign and send one message to every target (network errors are counted, not raised;
+        without a certificate nothing is sent: peers would drop it)."""
+        if self.certificate is None:
+            self.rejected["no_certificate"] += 1
+            return
+        data = encode(seal(self.key, self.certificate, message.to_json(), self._wall()))
         for target in self.targets:
             try:
                 self.sock.sendto(data, target)
@@ -192,8 +205,9 @@ class UdpTransport:
 
     def _accept(self, data: bytes) -> Message | None:
         try:
-            opened = open_envelope(self.key, decode(data))
-            self.guard.check(opened, self._wall())
+            now = self._wall()
+            opened = self.opener.open(decode(data), now)
+            self.guard.check(opened.t, opened.nonce, now)
             message = message_from_json(opened.body)
         except (EnvelopeError, MessageError) as error:
             self.rejected[type(error).__name__] += 1

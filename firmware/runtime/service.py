@@ -25,9 +25,11 @@ from types import FrameType
 from typing import IO
 
 from firmware.config import RobotConfig
+from firmware.credentials import RobotKey, load_key_if_present, public_key_from_hex
 from firmware.learning.base import Learner
 from firmware.life import LifeState
 from firmware.mating.agent import MatingAgent, Snapshot, load_own_genome
+from firmware.mating.credentials import CertificateKeeper, credentials_from
 from firmware.runtime.background import Job, TrackingWorker
 from firmware.runtime.checkpoint import load_checkpoint
 from firmware.runtime.core import RobotCore
@@ -96,18 +98,36 @@ def start_watchdog(config_path: Path, options: RunOptions) -> subprocess.Popen[b
     return subprocess.Popen(command, start_new_session=True)
 
 
-def open_mating(config: RobotConfig, logger: logging.Logger) -> MatingAgent | None:
-    """The mating agent, or None (logged) when the robot has no genome, no key or no socket."""
+def tracking_client(config: RobotConfig, key: RobotKey | None) -> TrackingClient:
+    """A client of the robot's arena that signs with its key."""
+    return TrackingClient(
+        config.tracking.url,
+        config.marker_id,
+        key,
+        config.tracking.timeout_s,
+        config.tracking.retries,
+    )
+
+
+def open_mating(
+    config: RobotConfig, logger: logging.Logger, key: RobotKey | None
+) -> MatingAgent | None:
+    """The mating agent, or None (logged) when the robot has no genome, no key pair, no
+    arena public key to check its peers with, or no socket."""
     reason = None
     if config.mating.genome is None:
         reason = "no mating.genome in the config"
-    elif not config.arena_key:
-        reason = "no arena_key (mating messages are signed with it)"
-    if reason is None:
+    elif key is None:
+        reason = f"no robot key ({config.paths.key}: make one with `tol-firmware keygen`)"
+    elif not config.arena_public_key:
+        reason = "no arena_public_key (peers' certificates are checked with it)"
+    if reason is None and key is not None:
         try:
             genome = load_own_genome(config)
             if genome is not None:
-                return MatingAgent(config, genome, logger)
+                authority = public_key_from_hex(config.arena_public_key, "arena_public_key")
+                keeper = CertificateKeeper(tracking_client(config, key), authority)
+                return MatingAgent(config, genome, logger, credentials_from(key, authority, keeper))
         except (ValueError, OSError) as error:
             reason = str(error)
     log_event(logger, "mating_disabled", logging.WARNING, reason=reason)
@@ -198,15 +218,10 @@ class FirmwareRun:
             learner=config.learner.algorithm,
             resumed_evaluations=None if resumed is None else resumed.evaluations,
         )
-        client = None
-        if learner is not None:
-            client = TrackingClient(
-                config.tracking.url,
-                config.marker_id,
-                config.arena_key,
-                config.tracking.timeout_s,
-                config.tracking.retries,
-            )
+        key = load_key_if_present(config.paths.key)
+        if key is None:
+            log_event(logger, "unsigned", logging.WARNING, reason=f"no key file {config.paths.key}")
+        client = None if learner is None else tracking_client(config, key)
         record: IO[str] | None = None
         if options.record is not None:
             options.record.parent.mkdir(parents=True, exist_ok=True)
@@ -228,7 +243,7 @@ class FirmwareRun:
                 WATCHDOG_START_GRACE_S,
                 time.monotonic,
             )
-        agent = open_mating(config, logger)
+        agent = open_mating(config, logger, key)
         runner = RealTimeRunner(1.0 / config.tick_rate_hz)
         previous = {
             signum: signal.signal(signum, self._on_signal(runner))

@@ -8,30 +8,35 @@ from pathlib import Path
 from arena.mating.service import MatingService
 from arena.mating.store import MatingStore, OfferRow
 from firmware.mating.offers import OfferClient
-from tests.arena.mating_helpers import ARENA_KEY, PAIR, genome_json, offer
+from tests.arena.mating_helpers import KEYS, PAIR, genome_json, offer
 from tests.arena.test_server_serve import Served
 from tests.waiting import SAFETY_TIMEOUT_S
 
 
 def test_kill_9_between_the_halves_loses_nothing(tmp_path: Path) -> None:
     config = tmp_path / "arena.toml"
-    robots = "".join(f"[[robots]]\nmarker = {m}\n" for m in (3, 5))
-    config.write_text(f'[auth]\nadmin_key = "admin"\narena_key = "{ARENA_KEY}"\n{robots}')
+    robots = "".join(
+        f'[[robots]]\nmarker = {m}\npublic_key = "{k.public_hex}"\n' for m, k in KEYS.items()
+    )
+    config.write_text(f'[auth]\nadmin_key = "admin"\n{robots}')
+    config.chmod(0o600)
     data = tmp_path / "data"
     first = Served(0, data, "--config", str(config), "--legacy-port", "0")
     port = first.port  # the restart comes back on the same port, as the robots expect
-    client = OfferClient(f"http://127.0.0.1:{port}", ARENA_KEY, timeout_s=5.0)
-    for marker in (3, 5):  # both report fertility, as their firmware does
-        first.call("POST", f"/api/robots/{marker}/state", {"state": "fertile"}, ARENA_KEY)
+    url = f"http://127.0.0.1:{port}"
+    clients = {m: OfferClient(url, k, timeout_s=5.0) for m, k in KEYS.items()}
+    for marker in (3, 5):  # both are fertile (the operator's key here: the robots sign theirs)
+        first.call("POST", f"/api/robots/{marker}/state", {"state": "fertile"}, "admin")
     try:
-        result = client.upload(offer(3, 5, genome_json("spider9")), deadline_s=SAFETY_TIMEOUT_S)
+        half = offer(3, 5, genome_json("spider9"))
+        result = clients[3].upload(half, deadline_s=SAFETY_TIMEOUT_S)
         assert result.acknowledged and result.answer["status"] == "waiting"
     finally:
         first.stop(signal.SIGKILL)
     second = Served(port, data, "--config", str(config), "--legacy-port", "0")
     try:
         assert second.call("GET", "/api/reproduction")["waiting_halves"] == 1
-        result = client.upload(offer(5, 3, genome_json("gecko7")), deadline_s=SAFETY_TIMEOUT_S)
+        result = clients[5].upload(offer(5, 3, genome_json("gecko7")), deadline_s=SAFETY_TIMEOUT_S)
         assert result.acknowledged, result
         assert result.answer["status"] in ("born", "no_child")
         listing = second.call("GET", "/api/offspring")
@@ -50,7 +55,7 @@ def test_both_halves_stored_but_no_child_yet_is_completed_on_restart(tmp_path: P
             OfferRow(PAIR, robot, partner, f"r{robot}", None, genome_json(zoo), None, 1.0)
         )
     store.close()  # the crash: both halves are in, the child was never made
-    service = MatingService(tmp_path, ARENA_KEY)
+    service = MatingService(tmp_path)
     try:
         result = service.store.mating(PAIR)
         assert result is not None and result.parent_a == 3 and result.parent_b == 5

@@ -16,18 +16,26 @@ from flask.testing import FlaskClient
 
 from arena.mating.service import pair_seed
 from arena.server.app import create_app, service_of
-from firmware.mating.envelope import seal
+from firmware.credentials import RobotKey, sign_request
 from genome.formats.canonical_json import parse_json
 from genome.validation import is_valid
-from tests.arena.mating_helpers import ARENA_KEY, PAIR, genome_json, offer, signed
-from tests.arena.server_fixtures import ADMIN, fertile, keyed_config
+from tests.arena.mating_helpers import (
+    PAIR,
+    ROBOT5_KEY,
+    Signed,
+    genome_json,
+    mating_config,
+    offer,
+    signed,
+)
+from tests.arena.server_fixtures import ADMIN, ROBOT3_KEY, TRACKER, fertile, keyed_config
 
 OFFERS = "/api/mating/offers"
 
 
 @pytest.fixture
 def app(tmp_path: Path) -> Iterator[Flask]:
-    application = create_app(keyed_config(tmp_path / "data", arena_key=ARENA_KEY))
+    application = create_app(mating_config(tmp_path / "data"))
     fertile(service_of(application))
     yield application
     service_of(application).close()
@@ -38,8 +46,13 @@ def client(app: Flask) -> FlaskClient:
     return app.test_client()
 
 
-def post(client: FlaskClient, body: Any) -> tuple[int, dict[str, Any]]:
-    response = client.post(OFFERS, data=json.dumps(body), content_type="application/json")
+def post(client: FlaskClient, body: Signed | Any) -> tuple[int, dict[str, Any]]:
+    """POST a signed offer (or an unsigned body)."""
+    if isinstance(body, Signed):
+        data, headers = body.data, body.headers
+    else:
+        data, headers = json.dumps(body).encode(), {}
+    response = client.post(OFFERS, data=data, content_type="application/json", headers=headers)
     assert response.status_code < 500
     return response.status_code, response.get_json()
 
@@ -58,7 +71,7 @@ def both_halves(client: FlaskClient, pair: str = PAIR, first: int = 3) -> dict[s
 def test_two_halves_in_either_order_make_the_same_reproducible_child(tmp_path: Path) -> None:
     children = []
     for first in (3, 5):
-        application = create_app(keyed_config(tmp_path / f"d{first}", arena_key=ARENA_KEY))
+        application = create_app(mating_config(tmp_path / f"d{first}"))
         fertile(service_of(application))
         client = application.test_client()
         answer = both_halves(client, first=first)
@@ -98,31 +111,34 @@ def test_a_different_genome_for_the_same_half_is_a_conflict(client: FlaskClient)
     assert status == 409 and "different genome" in answer["error"]
 
 
-def test_unauthenticated_tampered_replayed_and_stale_offers_are_refused(
+def test_unsigned_tampered_forged_replayed_and_stale_offers_are_refused(
     client: FlaskClient,
 ) -> None:
     half = offer(3, 5, genome_json("spider9"))
     status, answer = post(client, half.to_json())
-    assert status == 401 and "unauthenticated" in answer["error"]
-    tampered = signed(half)
-    tampered["body"]["partner"] = 4
-    assert post(client, tampered)[0] == 403
-    wrong_key = signed(half, key="not-the-arena-key")
-    assert post(client, wrong_key)[0] == 403
+    assert status == 401 and "must be signed" in answer["error"]
+    good = signed(half)
+    tampered = Signed(good.data.replace(b'"partner": 5', b'"partner": 4'), good.headers)
+    assert tampered.data != good.data and post(client, tampered)[0] == 403
+    status, answer = post(client, signed(half, key=RobotKey.generate()))  # not robot 3's key
+    assert status == 403 and "does not match" in answer["error"]
+    status, answer = post(client, signed(half, key=ROBOT5_KEY, marker=5))  # 5 speaking for 3
+    assert status == 403 and "whose key signed" in answer["error"]
     stale = signed(half, t=time.time() - 3600)
     status, answer = post(client, stale)
     assert status == 403 and "replay" in answer["error"]
-    envelope = signed(half)
-    assert post(client, envelope)[0] == 202
-    status, answer = post(client, envelope)
+    assert post(client, good)[0] == 202
+    status, answer = post(client, good)  # the captured request, sent again
     assert status == 403 and "nonce" in answer["error"]
     assert client.get("/api/reproduction").get_json()["waiting_halves"] == 1
 
 
-def test_without_an_arena_key_the_server_takes_no_offers(tmp_path: Path) -> None:
-    application = create_app(keyed_config(tmp_path / "data"))
-    status, answer = post(application.test_client(), signed(offer(3, 5, genome_json("spider9"))))
-    assert status == 403 and "arena key" in answer["error"]
+def test_a_robot_without_a_registered_key_makes_no_offer(tmp_path: Path) -> None:
+    application = create_app(keyed_config(tmp_path / "data"))  # robot 5 has no public key
+    fertile(service_of(application))
+    half = offer(5, 3, genome_json("gecko7"))
+    status, answer = post(application.test_client(), signed(half, key=ROBOT5_KEY))
+    assert status == 403 and "no public key registered" in answer["error"]
     service_of(application).close()
 
 
@@ -153,8 +169,8 @@ def test_invalid_genomes_get_422_with_the_reason(client: FlaskClient) -> None:
 )
 def test_malformed_offers_are_400_never_500(client: FlaskClient, change: dict[str, Any]) -> None:
     body = {**offer(3, 5, genome_json("spider9")).to_json(), **change}
-    status, answer = post(client, seal(ARENA_KEY, body, time.time()))
-    assert status == 400, answer
+    status, answer = post(client, signed(body, marker=3))
+    assert status in (400, 403), answer  # 403: a robot field that is not the signer's
 
 
 @pytest.mark.parametrize("raw", ["", "[]", "null", "{", '{"v": 1}', '{"v":1,"t":"x"}'])
@@ -165,8 +181,7 @@ def test_junk_bodies_are_4xx(client: FlaskClient, raw: str) -> None:
 
 def test_the_kill_switch_holds_offers_and_start_makes_the_children(client: FlaskClient) -> None:
     assert client.post("/api/reproduction/stop").status_code == 401
-    arena = {"X-Arena-Key": ARENA_KEY}
-    assert client.post("/api/reproduction/stop", headers=arena).status_code == 403
+    assert client.post("/api/reproduction/stop", headers=TRACKER).status_code == 403
     assert client.post("/api/reproduction/stop", headers=ADMIN).get_json()["running"] is False
     pairs = [f"3-5-{i:016x}" for i in range(4)]
     for pair in pairs:
@@ -183,7 +198,7 @@ def test_the_kill_switch_holds_offers_and_start_makes_the_children(client: Flask
 
 
 def test_the_kill_switch_survives_a_restart(tmp_path: Path) -> None:
-    config = keyed_config(tmp_path / "data", arena_key=ARENA_KEY)
+    config = mating_config(tmp_path / "data")
     first = create_app(config)
     assert first.test_client().post("/api/reproduction/stop", headers=ADMIN).status_code == 200
     service_of(first).close()
@@ -247,20 +262,21 @@ def test_a_5000_digit_number_is_a_4xx_with_the_place(client: FlaskClient) -> Non
     status, answer = post(client, signed(offer(3, 5, genome)))
     assert status == 422 and "too long for a number" in answer["error"]
     assert "genome:" in answer["error"]  # FILE:LINE of the genome text
-    body = json.dumps(signed(offer(3, 5, genome_json("spider9"))))
-    huge = body.replace('"fitness": 1.5', '"fitness": ' + "9" * 5000)
-    response = client.post(OFFERS, data=huge, content_type="application/json")
+    body = offer(3, 5, genome_json("spider9")).to_json()
+    huge = json.dumps(body).replace('"fitness": 1.5', '"fitness": ' + "9" * 5000).encode()
+    headers = sign_request(ROBOT3_KEY, 3, "POST", OFFERS, huge, time.time())  # signed as sent
+    response = client.post(OFFERS, data=huge, content_type="application/json", headers=headers)
     assert response.status_code == 400
 
 
 def test_offers_only_from_known_robots_that_reported_fertility(tmp_path: Path) -> None:
-    application = create_app(keyed_config(tmp_path / "data", arena_key=ARENA_KEY))
+    application = create_app(mating_config(tmp_path / "data"))
     client = application.test_client()
     tracker = service_of(application).tracker
     try:
         unknown = offer(41, 42, genome_json("spider9"), "41-42-0123456789abcdef")
-        status, answer = post(client, signed(unknown))
-        assert status == 403 and "robot 41 is not known" in answer["error"]
+        status, answer = post(client, signed(unknown, key=RobotKey.generate()))
+        assert status == 403 and "robot 41 has no public key registered" in answer["error"]
         tracker.set_state(3, "learning")
         status, answer = post(client, signed(offer(3, 5, genome_json("spider9"))))
         assert (

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,16 @@ from flask.testing import FlaskClient
 from arena.server.app import create_app, service_of
 from arena.server.config import ArenaGeometry
 from arena.server.store import DATABASE_NAME, MIGRATIONS
-from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fix, keyed_config
+from firmware.credentials import RobotKey, sign_request
+from tests.arena.server_fixtures import (
+    ADMIN,
+    ROBOT3_KEY,
+    TRACKER,
+    as_robot,
+    fix,
+    keyed_config,
+    robot_post,
+)
 
 
 @pytest.fixture
@@ -46,7 +56,7 @@ def test_position_fitness_and_robots(client: FlaskClient) -> None:
     position = client.get("/api/tracking/3/position").get_json()
     assert position["x"] == 1.0 and position["y"] == 1.0 and position["heading"] == 0.5
     assert position["time"] == 100.0 and position["age"] == 0.0
-    assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+    assert robot_post(client, "/api/tracking/3/start").status_code == 200
     walk(client, 3, 100.1, 1.0, 31, 0.01)  # 0.3 m along +x in 3 s, then it stands still
     push(client, *[fix(3, 1.3, 1.0, 103.2 + 0.1 * i) for i in range(5)])
     body = client.get("/api/tracking/3/fitness?target_deg=0").get_json()
@@ -77,7 +87,7 @@ def test_directed_target_relative_to_the_heading_at_start(client: FlaskClient) -
 
 
 def test_life_state_is_reported_and_listed(client: FlaskClient) -> None:
-    response = client.post("/api/robots/3/state", json={"state": "fertile"}, headers=ROBOT3)
+    response = robot_post(client, "/api/robots/3/state", {"state": "fertile"})
     assert response.status_code == 200
     robots = client.get("/api/robots").get_json()["robots"]
     assert robots[0]["state"] == "fertile"
@@ -86,30 +96,59 @@ def test_life_state_is_reported_and_listed(client: FlaskClient) -> None:
 def test_keys(app: Flask, client: FlaskClient) -> None:
     fixes = {"fixes": [fix(3, 1.0, 1.0, 1.0)]}
     assert client.post("/api/tracking/fixes", json=fixes).status_code == 401
-    assert client.post("/api/tracking/fixes", json=fixes, headers=ROBOT3).status_code == 403
+    assert robot_post(client, "/api/tracking/fixes", fixes).status_code == 401  # no key header
     assert client.post("/api/tracking/fixes", json=fixes, headers=ADMIN).status_code == 200
     assert client.post("/api/tracking/3/start").status_code == 401
     assert client.post("/api/tracking/3/start", headers=TRACKER).status_code == 403
     assert client.post("/api/tracking/3/start", headers=ADMIN).status_code == 200
-    assert client.post("/api/tracking/5/start").status_code == 200  # no own key, no arena key
-    assert client.put("/api/robots/9", json={"name": "x"}, headers=ROBOT3).status_code == 403
-    response = client.put("/api/robots/9", json={"name": "babyA", "key": "k9"}, headers=ADMIN)
-    assert response.status_code == 200
+    assert robot_post(client, "/api/tracking/3/start").status_code == 200
+    # a keyed arena: a robot without a registered public key cannot act unsigned
+    assert client.post("/api/tracking/5/start").status_code == 401
+    body = {"name": "x"}
+    assert robot_post(client, "/api/robots/9", body).status_code == 405  # PUT only
+    assert (
+        client.put("/api/robots/9", json=body, headers=as_robot("PUT", "/api/robots/9")).status_code
+        == 401
+    )
+    nine = RobotKey.generate()
+    refused = client.put("/api/robots/9", json={"name": "babyA", "key": "k9"}, headers=ADMIN)
+    assert refused.status_code == 400 and "public_key" in refused.get_json()["error"]
+    registered = {"name": "babyA", "public_key": nine.public_hex}
+    assert client.put("/api/robots/9", json=registered, headers=ADMIN).status_code == 200
     assert client.post("/api/tracking/9/start").status_code == 401
-    assert client.post("/api/tracking/9/start", headers={"X-Arena-Key": "k9"}).status_code == 200
+    assert robot_post(client, "/api/tracking/9/start", key=nine, marker=9).status_code == 200
     assert "error" in client.post("/api/tracking/9/start").get_json()
 
 
-def test_an_arena_key_closes_robots_without_their_own_key(tmp_path: Path) -> None:
-    app = create_app(keyed_config(tmp_path, arena_key="arena-secret"))
-    client = app.test_client()
-    try:
-        assert client.post("/api/tracking/5/start").status_code == 401
-        arena = {"X-Arena-Key": "arena-secret"}
-        assert client.post("/api/tracking/5/start", headers=arena).status_code == 200
-        assert client.post("/api/tracking/3/start", headers=arena).status_code == 200
-    finally:
-        service_of(app).close()
+def test_signed_requests_speak_only_for_their_robot_once(client: FlaskClient) -> None:
+    path = "/api/tracking/3/start"
+    other = robot_post(client, path, key=RobotKey.generate())  # another key claiming robot 3
+    assert other.status_code == 403 and "does not match" in other.get_json()["error"]
+    nine = RobotKey.generate()
+    client.put("/api/robots/9", json={"public_key": nine.public_hex}, headers=ADMIN)
+    as_nine = robot_post(client, path, key=nine, marker=9)  # robot 9 acting for robot 3
+    assert as_nine.status_code == 403 and "may not act for robot 3" in as_nine.get_json()["error"]
+    headers = as_robot("POST", path)
+    assert client.post(path, headers=headers).status_code == 200
+    replayed = client.post(path, headers=headers)
+    assert replayed.status_code == 403 and "replay" in replayed.get_json()["error"]
+    moved = as_robot("POST", "/api/tracking/3/start")  # signed for no body, sent with one
+    assert client.post(path, data=b"{}", headers=moved).status_code == 403
+    stale = sign_request(ROBOT3_KEY, 3, "POST", path, b"", time.time() - 3600.0)
+    assert client.post(path, headers=stale).status_code == 403
+    broken = dict(as_robot("POST", path), **{"X-Tol-Nonce": "xyz"})
+    assert client.post(path, headers=broken).status_code == 401
+
+
+def test_a_revoked_robot_is_refused_and_gets_no_certificate(client: FlaskClient) -> None:
+    certificate = client.get("/api/robots/3/certificate")
+    assert certificate.status_code == 200
+    assert certificate.get_json()["public_key"] == ROBOT3_KEY.public_hex
+    assert client.get("/api/robots/5/certificate").status_code == 404  # no key registered
+    assert client.delete("/api/robots/3/public_key").status_code == 401
+    assert client.delete("/api/robots/3/public_key", headers=ADMIN).get_json()["revoked"]
+    assert robot_post(client, "/api/tracking/3/start").status_code == 403
+    assert client.get("/api/robots/3/certificate").status_code == 404
 
 
 def test_unknown_markers_are_404(client: FlaskClient) -> None:
@@ -123,7 +162,7 @@ def test_unknown_markers_are_404(client: FlaskClient) -> None:
         assert response.status_code == 404
         assert "42" in response.get_json()["error"]
     assert client.post("/api/tracking/42/start", headers=ADMIN).status_code == 404
-    assert client.post("/api/robots/42/state", json={"state": "learning"}).status_code == 404
+    assert robot_post(client, "/api/robots/42/state", {"state": "learning"}).status_code == 404
     assert client.get("/api/tracking/5/position").status_code == 409  # known, never seen
 
 
@@ -226,9 +265,9 @@ def test_a_restarted_app_keeps_trails_windows_and_states(tmp_path: Path) -> None
     app = create_app(config)
     client = app.test_client()
     walk(client, 3, 0.0, 0.5, 20, 0.02)
-    client.post("/api/tracking/3/start", headers=ROBOT3)
+    robot_post(client, "/api/tracking/3/start")
     walk(client, 3, 2.0, 0.9, 30, 0.02)
-    client.post("/api/robots/3/state", json={"state": "evaluating"}, headers=ROBOT3)
+    robot_post(client, "/api/robots/3/state", {"state": "evaluating"})
     before = client.get("/api/tracking/3/fitness?target_deg=0").get_json()
     trail_before = client.get("/api/tracking/3/trail").get_json()["points"]
     service_of(app).close()
@@ -259,7 +298,8 @@ def test_a_restarted_app_keeps_trails_windows_and_states(tmp_path: Path) -> None
 
 
 def test_the_store_schema_is_versioned(app: Flask) -> None:
-    assert service_of(app).store.version == 3  # 1: tracking, 2: mating, 3: window validity
+    # 1: tracking, 2: mating, 3: window validity, 4: robots' public keys
+    assert service_of(app).store.version == 4
     assert json.loads(json.dumps({"ok": True}))
 
 
@@ -281,12 +321,12 @@ def test_evaluations_list_every_window_of_a_robots_life_and_survive_a_restart(
         assert [w["open"] for w in first["windows"]] == [True]
         assert first["windows"][0]["valid"] is False  # never seen yet
         push(client, fix(3, 0.5, 1.0, 100.0))
-        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+        assert robot_post(client, "/api/tracking/3/start").status_code == 200
         walk(client, 3, 100.1, 0.5, 30, 0.01)
         push(client, *[fix(3, 0.79, 1.0, 103.1 + 0.1 * i) for i in range(5)])
-        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+        assert robot_post(client, "/api/tracking/3/start").status_code == 200
         push(client, *[fix(3, 2.5, 1.0, 103.6 + 0.01 * i) for i in range(30)])
-        assert client.post("/api/tracking/3/start", headers=ROBOT3).status_code == 200
+        assert robot_post(client, "/api/tracking/3/start").status_code == 200
     finally:
         service_of(app).close()
 

@@ -17,8 +17,8 @@ import pytest
 from arena.server.config import ArenaGeometry
 from arena.server.runner import ArenaServer
 from tests.arena.cdp_pipe import CHROMIUM, Browser
-from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer, signed
-from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, fertile, fix, keyed_config
+from tests.arena.mating_helpers import Signed, genome_json, mating_config, offer, signed
+from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, AsRobot, fertile, fix
 from tests.waiting import SAFETY_TIMEOUT_S
 
 pytestmark = pytest.mark.skipif(
@@ -30,11 +30,11 @@ ServerFactory = Callable[..., ArenaServer]
 
 @pytest.fixture
 def make_server(tmp_path: Path) -> Iterator[ServerFactory]:
-    """Start arena servers with keyed_config(**changes); all are closed at the end."""
+    """Start arena servers with mating_config(**changes); all are closed at the end."""
     running: list[tuple[ArenaServer, Any]] = []
 
     def start(**changes: Any) -> ArenaServer:
-        config = keyed_config(tmp_path / f"data{len(running)}", **changes)
+        config = mating_config(tmp_path / f"data{len(running)}", **changes)
         server = ArenaServer(config)
         running.append((server, server.serve_in_thread()))
         return server
@@ -57,12 +57,21 @@ def browser(tmp_path: Path) -> Iterator[Browser]:
     browser.close()
 
 
-def api(server: ArenaServer, method: str, path: str, body: Any, key: dict[str, str]) -> Any:
+def api(
+    server: ArenaServer, method: str, path: str, body: Any, key: dict[str, str] | AsRobot
+) -> Any:
+    """One request with a key header or signed as a robot (a Signed offer: as it was signed)."""
+    if isinstance(body, Signed):
+        data: bytes | None = body.data
+        headers = body.headers
+    else:
+        data = None if body is None else json.dumps(body).encode()
+        headers = key.headers(method, path, data or b"") if isinstance(key, AsRobot) else key
     request = urllib.request.Request(
         f"http://127.0.0.1:{server.port}{path}",
-        data=None if body is None else json.dumps(body).encode(),
+        data=data,
         method=method,
-        headers={"Content-Type": "application/json", **key},
+        headers={"Content-Type": "application/json", **headers},
     )
     with urllib.request.urlopen(request, timeout=SAFETY_TIMEOUT_S) as response:
         return json.load(response)
@@ -256,7 +265,7 @@ def make_a_child(server: ArenaServer) -> dict[str, Any]:
 def test_offspring_are_listed_with_their_genome_and_build_pack(
     make_server: ServerFactory, browser: Browser
 ) -> None:
-    server = make_server(arena_key=ARENA_KEY)
+    server = make_server()
     browser.open(f"http://127.0.0.1:{server.port}/")
     browser.wait_for("document.getElementById('reproduction-state')?.dataset.running === 'true'")
     assert browser.evaluate("document.getElementById('offspring-empty').hidden") is False
@@ -286,7 +295,7 @@ def test_offspring_are_listed_with_their_genome_and_build_pack(
 def test_the_kill_switch_needs_the_admin_key_and_shows_the_state(
     make_server: ServerFactory, browser: Browser
 ) -> None:
-    server = make_server(arena_key=ARENA_KEY)
+    server = make_server()
     browser.open(f"http://127.0.0.1:{server.port}/")
     state = "document.getElementById('reproduction-state')"
     message = "document.getElementById('reproduction-message')"
@@ -305,7 +314,7 @@ def test_the_kill_switch_needs_the_admin_key_and_shows_the_state(
     assert "wrong admin key (403" in browser.evaluate(f"{message}.textContent")
     assert browser.evaluate(f"{message}.className") == "error"
     assert get(server, "/api/reproduction")["running"] is True
-    press(ARENA_KEY, "stop")  # a robot's key is not the admin key either
+    press(TRACKER["X-Arena-Key"], "stop")  # the tracker's key is not the admin key either
     assert "wrong admin key (403" in browser.evaluate(f"{message}.textContent")
 
     press(ADMIN["X-Arena-Key"], "stop")

@@ -125,8 +125,8 @@ def test_the_2016_protocol_is_off_unless_asked_for(tmp_path: Path) -> None:
 
 def test_a_keyed_arena_answers_only_its_legacy_robots(tmp_path: Path) -> None:
     data = {
-        "auth": {"arena_key": "secret"},
-        "robots": [{"marker": 4, "legacy": True}, {"marker": 5, "key": "k5"}],
+        "auth": {"tracker_key": "secret"},
+        "robots": [{"marker": 4, "legacy": True}, {"marker": 5, "public_key": "ab" * 32}],
     }
     config = parse_config(data, "arena.toml", tmp_path)
     assert config.legacy_markers() == frozenset({4})

@@ -8,8 +8,9 @@ from pathlib import Path
 
 from arena.fix import Fix
 from arena.server.runner import ArenaServer
+from firmware.credentials import RobotKey
 from firmware.tracking import TrackingClient
-from tests.arena.server_fixtures import keyed_config
+from tests.arena.server_fixtures import ROBOT3_KEY, keyed_config
 from tests.waiting import SAFETY_TIMEOUT_S
 
 
@@ -25,7 +26,7 @@ def test_a_robot_reports_its_life_state_and_reads_its_fitness(tmp_path: Path) ->
     server.serve_in_thread()
     try:
         tracker = server.service.tracker
-        client = TrackingClient(f"http://127.0.0.1:{server.port}", 3, "robot3-secret")
+        client = TrackingClient(f"http://127.0.0.1:{server.port}", 3, ROBOT3_KEY)
         tracker.ingest([Fix(3, 1.0, 1.0, 0.0, 10.0)])
         assert client.start_window()
         assert client.report_state("fertile")
@@ -38,8 +39,14 @@ def test_a_robot_reports_its_life_state_and_reads_its_fitness(tmp_path: Path) ->
         assert abs(measurement.duration_s - 10.0) < 0.1
         # A wrong state or a wrong key is refused, not crashed on.
         assert not client.report_state("sleeping")
-        assert not TrackingClient(f"http://127.0.0.1:{server.port}", 3, "wrong").report_state(
-            "mating"
-        )
+        impostor = TrackingClient(f"http://127.0.0.1:{server.port}", 3, RobotKey.generate())
+        assert not impostor.report_state("mating")
+        assert "HTTP 403" in (impostor.last_error or "")
+        # The arena's certificate of the robot's key checks out against its public key.
+        authority = server.service.authority.key.private.public_key()
+        certificate = client.fetch_certificate(authority)
+        assert certificate is not None and certificate.public_key == ROBOT3_KEY.public_hex
+        assert impostor.fetch_certificate(authority) is None
+        assert "not this robot's" in (impostor.last_error or "")
     finally:
         server.close()

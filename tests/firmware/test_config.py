@@ -10,6 +10,7 @@ import pytest
 from firmware.config import (
     ConfigError,
     HardwareConfig,
+    PathsConfig,
     RobotConfig,
     ServoConfig,
     config_for_body,
@@ -119,7 +120,8 @@ def test_dump_and_load_round_trip_exactly(tmp_path: Path) -> None:
             light="bh1750",
             light_address=0x23,
         ),
-        arena_key="secret",
+        arena_public_key="ab" * 32,
+        paths=PathsConfig(key=tmp_path / "keys" / "robot.key"),
         evaluation_time_s=12.5,
     )
     path = tmp_path / "robot.toml"
@@ -131,11 +133,11 @@ def test_dump_and_load_round_trip_exactly(tmp_path: Path) -> None:
 
 def test_config_for_body_assigns_channels_depth_first() -> None:
     body = spider()
-    config = config_for_body(body, "spider9", 4, arena_key="k", evaluation_time_s=20.0)
+    config = config_for_body(body, "spider9", 4, arena_public_key="0" * 64, evaluation_time_s=20.0)
     hinges = [p.id for p in body.active_hinges()]
     assert [s.hinge for s in config.hardware.servos] == hinges
     assert [s.calibration.channel for s in config.hardware.servos] == list(range(len(hinges)))
-    assert config.evaluation_time_s == 20.0 and config.arena_key == "k"
+    assert config.evaluation_time_s == 20.0 and config.arena_public_key == "0" * 64
     pigpio = config_for_body(body, "spider9", 4, servo_backend="pigpio")
     assert [s.calibration.channel for s in pigpio.hardware.servos] == [
         17,
@@ -194,3 +196,13 @@ def test_the_gait_period_is_the_brain_s_and_reaches_the_learner(tmp_path: Path) 
     twice = parse_config(MINIMAL + "\n[learner]\nparams = { period_s = 2.0 }\n", "robot.toml")
     with pytest.raises(ConfigError, match=r"learner\.params\.period_s: the gait period is"):
         make_learner(twice)
+
+
+def test_a_shared_arena_key_is_refused_with_what_replaced_it() -> None:
+    with pytest.raises(ConfigError, match="arena_key: robots no longer share an arena key"):
+        parse_config('arena_key = "secret"\n' + MINIMAL, "robot.toml")
+
+
+def test_the_arena_public_key_must_be_an_ed25519_key() -> None:
+    with pytest.raises(ConfigError, match="arena_public_key: must be the arena's public key"):
+        parse_config('arena_public_key = "abc"\n' + MINIMAL, "robot.toml")

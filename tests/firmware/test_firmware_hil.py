@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from firmware.config import load_config
+from firmware.credentials import generate_key_file
 from firmware.learning.rlpower import RLPower
 from firmware.runtime.heartbeat import RUNNING, read_beat
 from tests.firmware.tracking_server import FakeTracker
@@ -34,7 +35,6 @@ CONFIG = """
 name = "hil"
 marker_id = 5
 evaluation_time_s = {evaluation}
-arena_key = "key5"
 
 [tracking]
 url = "{url}"
@@ -67,6 +67,7 @@ trim_deg = 5.0
 checkpoint = "checkpoint.json"
 log = "firmware.log"
 heartbeat = "heartbeat"
+key = "robot.key"
 """
 
 
@@ -85,6 +86,8 @@ def _write(
     )
     path = tmp / "robot.toml"
     path.write_text(text)
+    if not (tmp / "robot.key").exists():
+        generate_key_file(tmp / "robot.key")
     return path
 
 
@@ -181,7 +184,8 @@ def test_sigterm_relaxes_the_servos(tmp_path: Path) -> None:
 
 
 def test_kill_9_and_restart_resumes_learning_from_the_checkpoint(tmp_path: Path) -> None:
-    with FakeTracker(key="key5") as tracker:
+    key = generate_key_file(tmp_path / "robot.key")  # the tracker answers only its signatures
+    with FakeTracker(key=key) as tracker:
         config_path = _write(tmp_path, url=tracker.url, evaluation=0.4)
         checkpoint = tmp_path / "checkpoint.json"
         first = _firmware(config_path, "--mock", "--no-watchdog")
@@ -220,7 +224,7 @@ def test_kill_9_and_restart_resumes_learning_from_the_checkpoint(tmp_path: Path)
     final = json.loads(checkpoint.read_text())
     assert final["evaluations"] == done + len(told)
     assert final["learner"] == json.loads(json.dumps(learner.state()))
-    assert all(key == "key5" for _, _, key in tracker.requests)
+    assert all(signer == "5" for _, _, signer in tracker.requests)  # every one signed
 
 
 PIGPIO_GPIOS = {17, 27, 22}  # the pigpio backend's channels in CONFIG

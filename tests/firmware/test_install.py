@@ -119,6 +119,8 @@ def test_install_sh_in_a_bookworm_root(root_session: RootSession) -> None:
     assert "no raspi-config (not Raspberry Pi OS)" in install.stdout
     assert "not a Raspberry Pi: pigpiod not installed" in install.stdout
     assert "systemd is not running here: units enabled, not started" in install.stdout
+    assert "/etc/tol-firmware/robot.key: made a new key" in install.stdout
+    assert re.search(r'public_key = "[0-9a-f]{64}"', install.stdout)
     _firmware_runs_from_the_path_as_the_service_user(session)
     _calibrate_as_the_service_user_saves_in_place(session)
     _systemd_analyze_verifies_the_units(session)
@@ -147,8 +149,12 @@ def _calibrate_as_the_service_user_saves_in_place(session: RootSession) -> None:
         ["tol-firmware", "calibrate", "--config", config, "--mock"], user=USER, answers="+\nq\n"
     )
     assert calibrate.returncode == 0, calibrate.stderr
-    owner = session.run(["stat", "-c", "%U:%G %a", ETC, config])
-    assert owner.stdout.split("\n")[:2] == [f"{USER}:{USER} 755", f"{USER}:{USER} 644"]
+    owner = session.run(["stat", "-c", "%U:%G %a", ETC, config, f"{ETC}/robot.key"])
+    assert owner.stdout.split("\n")[:3] == [
+        f"{USER}:{USER} 755",
+        f"{USER}:{USER} 600",  # only the firmware's user reads the config
+        f"{USER}:{USER} 600",  # ... and the robot's private key, made by install.sh
+    ]
     text = (session.upper / config.lstrip("/")).read_text()
     assert text == ROBOT_TOML.replace("channel = 0\n", "channel = 0\ntrim_deg = 1.0\n")
 

@@ -13,13 +13,16 @@ import numpy as np
 
 from arena.server.runner import ArenaServer
 from firmware.config import MatingConfig, RobotConfig, TrackingConfig, config_for_body
+from firmware.credentials import RobotKey
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot
+from firmware.mating.credentials import CertificateKeeper, credentials_from
 from firmware.mating.handshake import HandshakeTiming
 from firmware.mating.offers import OfferClient, UploadResult
 from firmware.mating.transport import UdpTransport
+from firmware.tracking import TrackingClient
 from genome.formats import read_genome, write_genome
-from tests.arena.mating_helpers import ARENA_KEY, genome_json, offer
-from tests.arena.server_fixtures import fertile, keyed_config
+from tests.arena.mating_helpers import KEYS, genome_json, mating_config, offer
+from tests.arena.server_fixtures import ROBOT3_KEY, fertile
 from tests.waiting import SAFETY_TIMEOUT_S
 
 SAFE_TIMING = HandshakeTiming(round_timeout_s=SAFETY_TIMEOUT_S)
@@ -38,7 +41,7 @@ def free_udp_ports(n: int) -> list[int]:
 def robot_config(tmp: Path, zoo: str, marker: int, port: int, peer: int, url: str) -> RobotConfig:
     genome_path = tmp / f"{zoo}.json"
     write_genome(read_genome(zoo), genome_path)
-    config = config_for_body(read_genome(zoo).body, zoo, marker, arena_key=ARENA_KEY)
+    config = config_for_body(read_genome(zoo).body, zoo, marker)
     mating = MatingConfig(port=port, peers=(f"127.0.0.1:{peer}",), genome=genome_path)
     return config.replace(mating=mating, tracking=TrackingConfig(url=url))
 
@@ -57,7 +60,8 @@ def wait_for(agent: MatingAgent, kind: str, timeout_s: float) -> list[MatingEven
 
 
 def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) -> None:
-    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server = ArenaServer(mating_config(tmp_path / "arena"))
+    authority = server.service.authority.key.private.public_key()  # what robots pin
     fertile(server.service)
     server.serve_in_thread()
     url = f"http://127.0.0.1:{server.port}"
@@ -69,16 +73,22 @@ def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) 
             (("spider9", 3), ("gecko7", 5)), ports, reversed(ports), strict=True
         ):
             config = robot_config(tmp_path, zoo, marker, port, peer, url)
+            key = KEYS[marker]  # registered with the arena; certificates come from it
+            keeper = CertificateKeeper(TrackingClient(url, marker, key), authority)
             transport = UdpTransport(
-                ARENA_KEY,
+                key,
+                authority,
                 ("127.0.0.1", port),
                 [("127.0.0.1", peer)],
                 drop_probability=0.3,
                 rng=np.random.default_rng(marker),
             )
             genome = read_genome(zoo)
+            credentials = credentials_from(key, authority, keeper)
             agents.append(
-                MatingAgent(config, genome, logger, transport, timing=SAFE_TIMING, seed=marker)
+                MatingAgent(
+                    config, genome, logger, credentials, transport, timing=SAFE_TIMING, seed=marker
+                )
             )
         for agent in agents:
             assert agent.begin_round(Snapshot(fitness=1.0))
@@ -112,7 +122,7 @@ def _upload_in_background(client: OfferClient) -> tuple[threading.Thread, list[U
 def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
     # The server is bound (its port known, no race for it) but not serving yet, so the first
     # attempts time out; it starts serving only once a second attempt is being signed.
-    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server = ArenaServer(mating_config(tmp_path / "arena"))
     fertile(server.service)
     signed = threading.Semaphore(0)
 
@@ -121,7 +131,7 @@ def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
         return time.time()
 
     client = OfferClient(
-        f"http://127.0.0.1:{server.port}", ARENA_KEY, timeout_s=1.0, wall_clock=wall_clock
+        f"http://127.0.0.1:{server.port}", ROBOT3_KEY, timeout_s=1.0, wall_clock=wall_clock
     )
     upload, results = _upload_in_background(client)
     try:
@@ -137,11 +147,11 @@ def test_the_upload_retries_until_the_server_is_up(tmp_path: Path) -> None:
 
 
 def test_a_refused_offer_is_not_retried(tmp_path: Path) -> None:
-    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server = ArenaServer(mating_config(tmp_path / "arena"))
     fertile(server.service)
     server.serve_in_thread()
     try:
-        client = OfferClient(f"http://127.0.0.1:{server.port}", "wrong-key")
+        client = OfferClient(f"http://127.0.0.1:{server.port}", RobotKey.generate())
         result = client.upload(offer(3, 5, genome_json("spider9")), deadline_s=10.0)
         assert not result.acknowledged and result.status == 403 and result.attempts == 1
     finally:
@@ -151,7 +161,7 @@ def test_a_refused_offer_is_not_retried(tmp_path: Path) -> None:
 def test_an_upload_before_the_fertility_report_is_retried(tmp_path: Path) -> None:
     # The firmware reports "fertile" through its tracking worker and uploads through the
     # mating agent: the offer can come first. The arena answers 425 and the robot retries.
-    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    server = ArenaServer(mating_config(tmp_path / "arena"))
     mating = server.service.mating
     assert mating is not None and mating.eligibility is not None
     judge = mating.eligibility
@@ -165,7 +175,7 @@ def test_an_upload_before_the_fertility_report_is_retried(tmp_path: Path) -> Non
 
     mating.eligibility = eligibility
     server.serve_in_thread()
-    client = OfferClient(f"http://127.0.0.1:{server.port}", ARENA_KEY, timeout_s=5.0)
+    client = OfferClient(f"http://127.0.0.1:{server.port}", ROBOT3_KEY, timeout_s=5.0)
     upload, results = _upload_in_background(client)
     try:
         assert refused.wait(SAFETY_TIMEOUT_S)  # the first attempt was refused with 425

@@ -9,10 +9,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+from arena.server.config import RobotConfig
 from arena.server.runner import ArenaServer
 from firmware.config import MatingConfig, PathsConfig, TrackingConfig, config_for_body, write_config
+from firmware.credentials import generate_key_file
 from genome.formats import read_genome, write_genome
-from tests.arena.mating_helpers import ARENA_KEY
 from tests.arena.server_fixtures import keyed_config
 from tests.firmware.test_mating_agents import free_udp_ports
 from tests.waiting import SAFETY_TIMEOUT_S
@@ -27,20 +28,22 @@ def events(log: Path) -> list[dict[str, Any]]:
 
 
 def test_two_firmware_processes_mate_through_the_arena(tmp_path: Path) -> None:
-    server = ArenaServer(keyed_config(tmp_path / "arena", arena_key=ARENA_KEY))
+    robots = (("spider9", 3), ("gecko7", 5))
+    keys = {m: generate_key_file(tmp_path / zoo / "robot.key") for zoo, m in robots}  # keygen
+    known = tuple(RobotConfig(m, zoo, keys[m].public_hex) for zoo, m in robots)
+    server = ArenaServer(keyed_config(tmp_path / "arena", robots=known))
     server.serve_in_thread()
     ports = free_udp_ports(2)
     processes = []
     logs = []
     try:
-        for (zoo, marker), port, peer in zip(
-            (("spider9", 3), ("gecko7", 5)), ports, reversed(ports), strict=True
-        ):
+        for (zoo, marker), port, peer in zip(robots, ports, reversed(ports), strict=True):
             folder = tmp_path / zoo
-            folder.mkdir()
             genome = read_genome(zoo)
             write_genome(genome, folder / "genome.json")
-            config = config_for_body(genome.body, zoo, marker, arena_key=ARENA_KEY)
+            config = config_for_body(
+                genome.body, zoo, marker, arena_public_key=server.service.authority.public_hex
+            )
             config = config.replace(
                 light_threshold=0.0,  # fertile from the start
                 tracking=TrackingConfig(url=f"http://127.0.0.1:{server.port}", retries=0),
@@ -50,7 +53,9 @@ def test_two_firmware_processes_mate_through_the_arena(tmp_path: Path) -> None:
                     genome=folder / "genome.json",
                     round_timeout_s=SAFETY_TIMEOUT_S,
                 ),
-                paths=PathsConfig(folder / "cp.json", folder / "log.jsonl", folder / "hb"),
+                paths=PathsConfig(
+                    folder / "cp.json", folder / "log.jsonl", folder / "hb", folder / "robot.key"
+                ),
             )
             write_config(config, folder / "robot.toml")
             logs.append(folder / "log.jsonl")

@@ -1,32 +1,42 @@
-"""The handshake over real UDP sockets on loopback, with 30 % loss; signed-envelope checks."""
+"""The handshake over real UDP sockets on loopback, with 30 % loss; signed-envelope checks:
+each robot signs with its own key and carries its arena certificate."""
 
 from __future__ import annotations
 
 import socket
 import threading
 import time
+from typing import Any
 
 import numpy as np
 import pytest
 
+from firmware.credentials import RobotKey, issue_certificate
 from firmware.mating.agent import run_round
 from firmware.mating.envelope import (
     EnvelopeError,
+    EnvelopeOpener,
     ReplayError,
     ReplayGuard,
     SignatureError,
     decode,
     encode,
-    open_envelope,
     seal,
 )
 from firmware.mating.handshake import Handshake, HandshakeTiming, Outcome
 from firmware.mating.messages import Message
 from firmware.mating.selection import PeerInfo
 from firmware.mating.transport import UdpTransport
+from tests.credentials import ARENA_PUBLIC, certified
 from tests.waiting import SAFETY_TIMEOUT_S
 
-KEY = "arena-secret"
+
+def certified_transport(
+    marker: int, bind: tuple[str, int], targets: list[tuple[str, int]], **options: Any
+) -> UdpTransport:
+    """A certified robot's transport."""
+    key, certificate = certified(marker)
+    return UdpTransport(key, ARENA_PUBLIC, bind, targets, certificate=certificate, **options)
 
 
 def free_ports(n: int) -> list[int]:
@@ -52,8 +62,8 @@ def run_herd(ids: list[int], loss: float, seed: int) -> dict[int, Outcome]:
     outcomes: dict[int, Outcome] = {}
     errors: list[BaseException] = []
     transports = {
-        i: UdpTransport(
-            KEY,
+        i: certified_transport(
+            i,
             ("127.0.0.1", ports[i]),
             [("127.0.0.1", p) for j, p in ports.items() if j != i],
             drop_probability=loss,
@@ -121,7 +131,7 @@ def test_robots_on_loopback_pair_up_with_30_percent_loss(ids: list[int], seed: i
 
 def test_broadcast_on_the_loopback_network() -> None:
     port = free_ports(1)[0]
-    transports = [UdpTransport(KEY, ("", port), [("127.255.255.255", port)]) for _ in range(2)]
+    transports = [certified_transport(i, ("", port), [("127.255.255.255", port)]) for i in (1, 2)]
     try:
         transports[0].send(Message("hello", 1, state="seeking"))
         deadline = time.monotonic() + SAFETY_TIMEOUT_S
@@ -134,18 +144,25 @@ def test_broadcast_on_the_loopback_network() -> None:
     assert [m.sender for m in got] == [1]
 
 
-def test_the_transport_drops_unsigned_tampered_and_replayed_datagrams() -> None:
+def test_the_transport_drops_unsigned_tampered_forged_and_replayed_datagrams() -> None:
     b_port = free_ports(1)[0]
-    receiver = UdpTransport(KEY, ("127.0.0.1", b_port), [])
+    receiver = certified_transport(2, ("127.0.0.1", b_port), [])
     sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    key1, cert1 = certified(1)
+    key3, cert3 = certified(3)
+    rogue = RobotKey.generate()  # an arena nobody pinned
+    now = time.time()
     try:
         body = Message("propose", 1, 2, "1-2-0123456789abcdef").to_json()
-        good = seal(KEY, body, time.time())
+        good = seal(key1, cert1, body, now)
         tampered = dict(good, body={**body, "to": 3})
         for datagram in (
             encode(body),
             encode(tampered),
-            encode(seal("other-key", body, time.time())),
+            encode(seal(key3, cert1, body, now)),  # robot 3 with robot 1's certificate
+            encode(seal(key3, cert3, body, now)),  # robot 3 speaking as robot 1
+            encode(seal(rogue, issue_certificate(rogue, 1, rogue.public_hex, now + 60), body, now)),
+            encode(seal(key1, issue_certificate(rogue, 1, key1.public_hex, now + 60), body, now)),
             encode(good),
             encode(good),
             b"\xff not json",
@@ -153,7 +170,7 @@ def test_the_transport_drops_unsigned_tampered_and_replayed_datagrams() -> None:
             sender.sendto(datagram, ("127.0.0.1", b_port))
         messages: list[Message] = []
         deadline = time.monotonic() + SAFETY_TIMEOUT_S
-        while len(messages) + sum(receiver.rejected.values()) < 6:  # wait for all six
+        while len(messages) + sum(receiver.rejected.values()) < 9:  # wait for all nine
             assert time.monotonic() < deadline, "datagrams lost on loopback"
             messages += receiver.receive(0.1)
     finally:
@@ -161,25 +178,32 @@ def test_the_transport_drops_unsigned_tampered_and_replayed_datagrams() -> None:
         receiver.close()
     assert len(messages) == 1 and messages[0].to == 2
     assert receiver.rejected["malformed"] == 2  # unsigned, not JSON: refused before parsing
-    assert receiver.rejected["SignatureError"] == 2  # tampered, other key
+    # tampered, another robot's key, from != certificate, two certificates of another arena
+    assert receiver.rejected["SignatureError"] == 5
     assert receiver.rejected["ReplayError"] == 1
 
 
 def test_envelopes_cover_body_time_and_nonce() -> None:
-    envelope = seal(KEY, {"kind": "x", "n": [1, 2.5]}, 1000.0)
-    opened = open_envelope(KEY, decode(encode(envelope)))
-    assert opened.body == {"kind": "x", "n": [1, 2.5]} and opened.t == 1000.0
-    for field, value in (("t", 1000.5), ("nonce", "0" * 32), ("body", {"kind": "y"})):
+    key, certificate = certified(4)
+    opener = EnvelopeOpener(ARENA_PUBLIC)
+    envelope = seal(key, certificate, {"kind": "x", "from": 4, "n": [1, 2.5]}, 1000.0)
+    now = time.time()
+    opened = opener.open(decode(encode(envelope)), now)
+    assert opened.body == {"kind": "x", "from": 4, "n": [1, 2.5]} and opened.t == 1000.0
+    assert opened.sender == 4
+    for field, value in (("t", 1000.5), ("nonce", "0" * 32), ("body", {"kind": "y", "from": 4})):
         with pytest.raises(SignatureError):
-            open_envelope(KEY, {**envelope, field: value})
-    with pytest.raises(EnvelopeError, match="missing mac"):
-        open_envelope(KEY, {k: v for k, v in envelope.items() if k != "mac"})
+            opener.open({**envelope, field: value}, now)
+    with pytest.raises(EnvelopeError, match="missing sig"):
+        opener.open({k: v for k, v in envelope.items() if k != "sig"}, now)
+    with pytest.raises(SignatureError, match="expired"):  # also once the certificate is known
+        opener.open(envelope, certificate.not_after + 1.0)
     guard = ReplayGuard(window_s=30.0)
-    guard.check(opened, 1010.0)
+    guard.check(opened.t, opened.nonce, 1010.0)
     with pytest.raises(ReplayError, match="nonce"):
-        guard.check(opened, 1011.0)
+        guard.check(opened.t, opened.nonce, 1011.0)
     with pytest.raises(ReplayError, match="outside"):
-        ReplayGuard(30.0).check(opened, 1031.0)
+        ReplayGuard(30.0).check(opened.t, opened.nonce, 1031.0)
 
 
 class _FrozenClock:
@@ -193,7 +217,7 @@ class _FrozenClock:
 def test_a_flood_is_read_only_up_to_the_budget_of_each_second() -> None:
     port = free_ports(1)[0]
     clock = _FrozenClock(1000.25)
-    receiver = UdpTransport(KEY, ("127.0.0.1", port), [], clock=clock, budget_per_s=40)
+    receiver = certified_transport(2, ("127.0.0.1", port), [], clock=clock, budget_per_s=40)
     sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
         for _ in range(100):  # well inside the socket's buffer: none is lost on loopback
@@ -216,12 +240,14 @@ def test_a_flood_is_read_only_up_to_the_budget_of_each_second() -> None:
 def test_each_sender_gets_a_few_verifications_a_second() -> None:
     port = free_ports(1)[0]
     clock = _FrozenClock(1000.0)
-    receiver = UdpTransport(KEY, ("127.0.0.1", port), [], clock=clock, sender_rate=5.0)
+    receiver = certified_transport(2, ("127.0.0.1", port), [], clock=clock, sender_rate=5.0)
     sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    key, _ = certified(9)
+    _, other = certified(9)
     try:
         body = Message("hello", 9).to_json()
-        for _ in range(20):  # well-formed, signed with another key: each costs an HMAC
-            sender.sendto(encode(seal("other-key", body, time.time())), ("127.0.0.1", port))
+        for _ in range(20):  # well-formed, signed with the wrong key: each costs a verification
+            sender.sendto(encode(seal(key, other, body, time.time())), ("127.0.0.1", port))
         deadline = time.monotonic() + SAFETY_TIMEOUT_S
         while sum(receiver.rejected.values()) < 20:
             assert time.monotonic() < deadline, "datagrams lost on loopback"

@@ -1,31 +1,34 @@
-"""Tracking client against a real HTTP server on loopback: key header, retries, invalid answers."""
+"""Tracking client against a real HTTP server on loopback: signatures, retries, invalid answers."""
 
 from __future__ import annotations
 
 import pytest
 
+from firmware.credentials import RobotKey
 from firmware.tracking import TrackingClient, WindowMeasurement, measurement_from_json
 from tests.firmware.tracking_server import FakeTracker
 
 
-def test_start_then_fitness_with_the_arena_key() -> None:
-    with FakeTracker(key="k3y") as tracker:
-        client = TrackingClient(tracker.url, 7, "k3y", timeout_s=1.0, retries=0)
+def test_start_then_fitness_signed_with_the_robot_key() -> None:
+    key = RobotKey.generate()
+    with FakeTracker(key=key) as tracker:
+        client = TrackingClient(tracker.url, 7, key, timeout_s=1.0, retries=0)
         assert client.start_window()
         measurement = client.fetch_measurement()
         assert measurement is not None and measurement.duration_s > 0.0
         assert measurement.path_length_m == pytest.approx(1.5 * measurement.displacement_m)
-        assert tracker.requests[0] == ("POST", "/api/tracking/7/start", "k3y")
-        assert tracker.requests[1] == ("GET", "/api/tracking/7/fitness", "k3y")
+        assert tracker.requests[0] == ("POST", "/api/tracking/7/start", "7")
+        assert tracker.requests[1] == ("GET", "/api/tracking/7/fitness", "7")
 
 
 def test_wrong_key_and_unknown_marker_give_no_fitness() -> None:
-    with FakeTracker(key="right") as tracker:
-        client = TrackingClient(tracker.url, 7, "wrong", timeout_s=1.0, retries=2)
+    right = RobotKey.generate()
+    with FakeTracker(key=right) as tracker:
+        client = TrackingClient(tracker.url, 7, RobotKey.generate(), timeout_s=1.0, retries=2)
         assert not client.start_window()
         assert "HTTP 401" in (client.last_error or "")
         assert len(tracker.requests) == 1  # 4xx is an answer: no retries
-        good = TrackingClient(tracker.url, 8, "right", timeout_s=1.0, retries=0)
+        good = TrackingClient(tracker.url, 8, right, timeout_s=1.0, retries=0)
         assert good.fetch_measurement() is None and "HTTP 404" in (good.last_error or "")
 
 

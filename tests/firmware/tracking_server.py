@@ -8,11 +8,21 @@ import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
+from firmware.credentials import (
+    RequestSignatureError,
+    RobotKey,
+    read_signature,
+    verify_request,
+)
+
 
 class FakeTracker:
-    """POST /api/tracking/<m>/start, GET /api/tracking/<m>/fitness (arena field names)."""
+    """POST /api/tracking/<m>/start, GET /api/tracking/<m>/fitness (arena field names);
+    with a robot key, only requests that key signed are answered (others: 401)."""
 
-    def __init__(self, key: str = "", speed_m_s: float = 0.02, fail_fitness: int = 0) -> None:
+    def __init__(
+        self, key: RobotKey | None = None, speed_m_s: float = 0.02, fail_fitness: int = 0
+    ) -> None:
         self.key = key
         self.speed = speed_m_s
         self.fail_fitness = fail_fitness  # answer the first n fitness requests with HTTP 503
@@ -32,20 +42,33 @@ class FakeTracker:
                 self.end_headers()
                 self.wfile.write(data)
 
+            def _signer(self, method: str, body: bytes) -> str | None:
+                """The marker that signed the request ("" = unsigned, None = bad)."""
+                try:
+                    claim = read_signature(dict(self.headers.items()))
+                    if claim is None:
+                        return ""
+                    if tracker.key is not None:
+                        public = tracker.key.private.public_key()
+                        verify_request(claim, public, method, self.path, body)
+                except RequestSignatureError:
+                    return None
+                return str(claim.marker)
+
             def _route(self, method: str) -> None:
-                key = self.headers.get("X-Arena-Key")
-                tracker.requests.append((method, self.path, key))
+                length = int(self.headers.get("Content-Length", 0))
+                body = self.rfile.read(length) if method == "POST" else b""
+                signer = self._signer(method, body)
+                tracker.requests.append((method, self.path, signer))
                 parts = self.path.strip("/").split("/")
                 if len(parts) != 4 or parts[:2] != ["api", "tracking"]:
                     self._answer(404, {"error": "no such endpoint"})
                     return
-                if tracker.key and key != tracker.key:
-                    self._answer(401, {"error": "bad key"})
+                if tracker.key is not None and signer != parts[2]:
+                    self._answer(401, {"error": "not signed by this robot's key"})
                     return
                 marker, action = parts[2], parts[3]
                 if method == "POST" and action == "start":
-                    length = int(self.headers.get("Content-Length", 0))
-                    self.rfile.read(length)
                     tracker.starts[marker] = time.monotonic()
                     self._answer(200, {"marker": int(marker), "started": True})
                 elif method == "GET" and action == "fitness":
