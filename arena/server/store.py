@@ -15,6 +15,7 @@ from pathlib import Path
 from arena.server.trails import Sample, Window
 
 DATABASE_NAME = "arena.sqlite3"
+BUSY_TIMEOUT_S = 5.0  # sqlite3's default
 
 MIGRATIONS: tuple[str, ...] = (
     """
@@ -160,12 +161,18 @@ class ClosedWindow:
 class Store:
     """One SQLite database in a data folder; safe to share between threads."""
 
-    def __init__(self, data_dir: Path) -> None:
-        """Open (creating and migrating if needed) the database in data_dir."""
+    def __init__(self, data_dir: Path, busy_timeout_s: float = BUSY_TIMEOUT_S) -> None:
+        """Open (creating and migrating if needed) the database in data_dir.
+
+        A write waits up to busy_timeout_s for another connection's lock, then raises
+        sqlite3.OperationalError ("database is locked").
+        """
         try:
             data_dir.mkdir(parents=True, exist_ok=True)
             self.path = data_dir / DATABASE_NAME
-            self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None)
+            self._db = sqlite3.connect(
+                self.path, timeout=busy_timeout_s, check_same_thread=False, isolation_level=None
+            )
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute("PRAGMA synchronous=NORMAL")
             self._db.execute("PRAGMA foreign_keys=ON")
@@ -219,15 +226,19 @@ class Store:
         """Set a robot's name and key hash (None keeps the stored value)."""
         with self._lock:
             self._db.execute("BEGIN")
-            self._db.execute(
-                "INSERT OR IGNORE INTO robots (marker, created_t) VALUES (?, ?)", (marker, now)
-            )
-            self._db.execute(
-                "UPDATE robots SET name = COALESCE(?, name), key_hash = COALESCE(?, key_hash) "
-                "WHERE marker = ?",
-                (name, key_hash, marker),
-            )
-            self._db.execute("COMMIT")
+            try:
+                self._db.execute(
+                    "INSERT OR IGNORE INTO robots (marker, created_t) VALUES (?, ?)", (marker, now)
+                )
+                self._db.execute(
+                    "UPDATE robots SET name = COALESCE(?, name), key_hash = COALESCE(?, key_hash) "
+                    "WHERE marker = ?",
+                    (name, key_hash, marker),
+                )
+                self._db.execute("COMMIT")
+            except sqlite3.Error:
+                self._db.execute("ROLLBACK")  # else the open transaction refuses every retry
+                raise
 
     def set_state(self, marker: int, state: str, t: float) -> None:
         """Record a robot's reported life state."""

@@ -1,7 +1,11 @@
 """The live tracker: every robot's trail, identity and life state, shared by all servers.
 
-Thread-safe. Fixes are applied in memory at once; trail totals and downsampled fixes reach
-the store in one transaction every flush interval (and on close), window starts at once.
+Thread-safe. Every change is applied in memory at once, under the tracker's lock; no store
+I/O happens under it, so a locked database never stalls the readers. A robot's changes
+(identity, life state, window opened or its start seen) are queued in order and written just
+after by the thread that made them (the request), or by the next flush if the store refused;
+trail totals and downsampled fixes reach the store in one transaction every flush interval
+(and on close).
 """
 
 from __future__ import annotations
@@ -10,6 +14,7 @@ import logging
 import math
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
@@ -81,6 +86,16 @@ class Evaluations:
     open: FitnessReport | None
 
 
+_Write = Callable[[Store], object]
+
+
+@dataclass(eq=False)
+class _WindowRow:
+    """An evaluation window's row in the store; id is None until the row is written."""
+
+    id: int | None = None
+
+
 @dataclass
 class _Robot:
     trail: Trail
@@ -89,7 +104,7 @@ class _Robot:
     state: str | None = None
     state_t: float | None = None
     stored_t: float = -math.inf
-    evaluation: int | None = None
+    evaluation: _WindowRow | None = None
 
 
 class Tracker:
@@ -104,8 +119,9 @@ class Tracker:
         self._lock = threading.RLock()
         self._robots: dict[int, _Robot] = {}
         self._dirty: set[int] = set()
-        self._filled: dict[int, Window] = {}
         self._pending: list[tuple[int, Sample]] = []
+        self._writes: deque[_Write] = deque()  # store writes to do, in order
+        self._writing = threading.Lock()  # one thread writes them at a time (taken before _lock)
         self._clock = clock
         self._fix_time = 0.0
         if store is not None:
@@ -143,7 +159,7 @@ class Tracker:
                 row.state,
                 row.state_t,
                 row.last.t if row.last else -math.inf,
-                open_row.id if open_row else None,
+                _WindowRow(open_row.id) if open_row else None,
             )
         log.info("restored %d robots from %s", len(self._robots), store.path)
 
@@ -157,16 +173,62 @@ class Tracker:
                 robot.name = name
             if key_hash is not None:
                 robot.key_hash = key_hash
-            if self._store is not None:
-                self._store.set_identity(marker, name, key_hash, self.now())
+            now = self.now()
+            self._queue(lambda store: store.set_identity(marker, name, key_hash, now))
+        self._write_queued()
 
     def _new_robot(self, marker: int) -> _Robot:
-        now = self.now()
-        robot = _Robot(Trail(self.config.trail, now))
+        robot = _Robot(Trail(self.config.trail, self.now()))
         self._robots[marker] = robot
-        if self._store is not None:
-            robot.evaluation = self._store.open_window(marker, robot.trail.window, None).id
+        self._open_row(marker, robot, None)
         return robot
+
+    def _queue(self, write: _Write) -> None:
+        """Queue a store write behind the earlier ones (the caller holds the lock)."""
+        if self._store is not None:
+            self._writes.append(write)
+
+    def _open_row(self, marker: int, robot: _Robot, closing: ClosedWindow | None) -> None:
+        """Queue closing the robot's window row and opening one for its new window."""
+        if self._store is None:
+            return
+        row, window = _WindowRow(), robot.trail.window
+        robot.evaluation = row
+
+        def write(store: Store) -> None:
+            row.id = store.open_window(marker, window, closing).id
+
+        self._queue(write)
+
+    def _fill_row(self, robot: _Robot) -> None:
+        """Queue writing the window's start, now that the robot has been seen in it."""
+        row, window = robot.evaluation, robot.trail.window
+        if row is None:
+            return
+
+        def write(store: Store) -> None:
+            assert row.id is not None, "the row's own open_window is queued before this"
+            store.fill_window_start(row.id, window)
+
+        self._queue(write)
+
+    def _write_queued(self) -> None:
+        """Do the queued store writes in order, outside the lock; one that fails stays first.
+
+        Raises what the store raised (sqlite3.OperationalError when it is locked: the API
+        answers 503 with Retry-After); the next call, or the next flush, writes it again.
+        """
+        if self._store is None:
+            return
+        with self._writing:  # only the holder pops, so the first write stays put meanwhile
+            while True:
+                with self._lock:
+                    if not self._writes:
+                        return
+                    write = self._writes[0]
+                write(self._store)
+                with self._lock:
+                    self._writes.popleft()
 
     def _robot(self, marker: int) -> _Robot:
         robot = self._robots.get(marker)
@@ -207,8 +269,8 @@ class Tracker:
                 accepted += 1
                 self._fix_time = max(self._fix_time, fix.t)
                 self._dirty.add(fix.marker)
-                if pending_start and robot.evaluation is not None:
-                    self._filled[robot.evaluation] = robot.trail.window
+                if pending_start:
+                    self._fill_row(robot)
                 if sample.t - robot.stored_t >= period:
                     robot.stored_t = sample.t
                     self._pending.append((fix.marker, sample))
@@ -219,24 +281,11 @@ class Tracker:
         with self._lock:
             robot = self._robot(marker)
             now = self.now()
-            closing = robot.trail.report(now)
+            closing = _closed(now, robot.trail.report(now))
             window = robot.trail.start(now)
-            if self._store is not None:
-                robot.evaluation = self._store.open_window(
-                    marker,
-                    window,
-                    ClosedWindow(
-                        now,
-                        closing.displacement,
-                        closing.path,
-                        closing.duration,
-                        closing.speed,
-                        closing.online.fitness,
-                        closing.valid,
-                        closing.reason,
-                    ),
-                ).id
-            return window
+            self._open_row(marker, robot, closing)
+        self._write_queued()
+        return window
 
     def position(self, marker: int) -> Position:
         """The robot's latest smoothed position."""
@@ -257,15 +306,18 @@ class Tracker:
 
     def evaluations(self, marker: int, limit: int) -> Evaluations:
         """The robot's newest `limit` windows from the store, the open one as it stands now."""
+        if self._store is None:
+            return Evaluations(1, (), self.fitness(marker)[0])
+        self._write_queued()  # the store then holds every change made before this call
+        rows = self._store.evaluations(marker, limit=limit)
+        total = self._store.count_evaluations(marker)
         with self._lock:
             robot = self._robot(marker)
             report = robot.trail.report(self.now())
-            if self._store is None:
-                return Evaluations(1, (), report)
-            rows = self._store.evaluations(marker, limit=limit)
-            total = self._store.count_evaluations(marker)
+            current = robot.evaluation.id if robot.evaluation else None
         closed = tuple(r for r in rows if r.end_t is not None)
-        open_now = report if rows and rows[-1].end_t is None else None
+        # the report is the newest row's unless a start came in since the rows were read
+        open_now = report if rows and rows[-1].id == current else None
         return Evaluations(total, closed, open_now)
 
     def window(self, marker: int) -> Window:
@@ -286,9 +338,9 @@ class Tracker:
             robot = self._robot(marker)
             now = self.now()
             robot.state, robot.state_t = state, now
-            if self._store is not None:
-                self._store.set_state(marker, state, now)
-            return now
+            self._queue(lambda store: store.set_state(marker, state, now))
+        self._write_queued()
+        return now
 
     def robots(self) -> list[RobotView]:
         """Every known robot, by marker."""
@@ -312,30 +364,25 @@ class Tracker:
             return views
 
     def flush(self) -> None:
-        """Write trail totals, filled window starts and downsampled fixes to the store."""
+        """Write the queued changes, then trail totals and downsampled fixes, to the store."""
         if self._store is None:
             return
+        self._write_queued()
         with self._lock:
             rows = []
             for marker in sorted(self._dirty):
                 state = self._robots[marker].trail.state()
                 rows.append((marker, state.path, state.anchor, state.last))
-            filled, self._filled = self._filled, {}
             fixes, self._pending = self._pending, []
             self._dirty.clear()
+        if not (rows or fixes):
+            return
         try:
-            if rows or fixes:
-                self._store.write_trails(rows, fixes)
-            rows, fixes = [], []
-            while filled:
-                evaluation = min(filled)
-                self._store.fill_window_start(evaluation, filled[evaluation])
-                del filled[evaluation]
+            self._store.write_trails(rows, fixes)
         except Exception:
             with self._lock:  # nothing is dropped: the next flush writes it all again
                 self._dirty.update(marker for marker, *_ in rows)
                 self._pending[:0] = fixes
-                self._filled = {**filled, **self._filled}
             raise
 
 
@@ -358,7 +405,7 @@ class Flusher:
             try:
                 self._tracker.flush()
             except Exception:
-                log.exception("writing the trails to the store failed; will retry")
+                log.exception("writing to the store failed; will retry")
 
     def stop(self) -> None:
         """Stop the thread and do a last flush."""
@@ -366,6 +413,20 @@ class Flusher:
         if self._thread.is_alive():
             self._thread.join()
         self._tracker.flush()
+
+
+def _closed(now: float, report: FitnessReport) -> ClosedWindow:
+    """The values stored for a window that closes at `now` with this fitness."""
+    return ClosedWindow(
+        now,
+        report.displacement,
+        report.path,
+        report.duration,
+        report.speed,
+        report.online.fitness,
+        report.valid,
+        report.reason,
+    )
 
 
 def wall_clock() -> float:
