@@ -2,10 +2,11 @@
 
 API (DESIGN.md "Arena HTTP API"), JSON over HTTP:
   POST <url>/api/tracking/<marker>/start    -> 2xx (the window restarts now)
-  GET  <url>/api/tracking/<marker>/fitness  -> {"displacement_m": float, "path_length_m": float,
-                                               "duration_s": float}
-(the arena's `displacement`, `path`, `duration` (no unit suffix) are accepted too; a body
-with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no fitness.)
+  GET  <url>/api/tracking/<marker>/fitness  -> {"displacement": m, "path": m, "duration": s,
+                                               "valid": bool, ...}
+(the field names are defined once here, FITNESS_FIELDS, and the arena's answer uses them; a
+body with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no
+fitness.)
 When the robot has its key (paths.key), every request is signed with it (X-Tol-* headers:
 firmware.credentials.signed_requests); the key itself never travels.
   GET  <url>/api/robots/<marker>/certificate -> the arena's certificate of this robot's key
@@ -38,10 +39,22 @@ ARENA_HTTP_PORT = 8080
 DEFAULT_ARENA_URL = f"http://arena.local:{ARENA_HTTP_PORT}"
 
 RETRY_BACKOFF_S = 0.2
+# The fitness endpoint's fields (metres, metres, seconds): the arena writes them, robots read
+# them (arena.server.api.payloads imports these).
+DISPLACEMENT_FIELD = "displacement"
+PATH_FIELD = "path"
+DURATION_FIELD = "duration"
+FITNESS_FIELDS = (DISPLACEMENT_FIELD, PATH_FIELD, DURATION_FIELD)
 # A window moving faster than this was not walked: 9 g servos move a modular robot a few cm/s
 # (Table 4.3: at most 6 cm/s), so it is a tracking jump or a broken arena. The arena's own
 # window reports use the same limit.
 MAX_PLAUSIBLE_SPEED_M_S = 1.0
+
+
+def walked_path(path_m: float, displacement_m: float) -> float:
+    """A trail's length, never shorter than the straight distance it covers (the tracker's
+    deadband can leave the summed path a little short of it)."""
+    return max(path_m, displacement_m)
 
 
 @dataclass(frozen=True)
@@ -49,8 +62,13 @@ class WindowMeasurement:
     """What the tracker saw during one evaluation window."""
 
     displacement_m: float
-    path_length_m: float
+    path_m: float
     duration_s: float
+
+    @classmethod
+    def of(cls, displacement_m: float, path_m: float, duration_s: float) -> WindowMeasurement:
+        """A measurement from a tracker's figures (the path made at least the distance)."""
+        return cls(displacement_m, walked_path(path_m, displacement_m), duration_s)
 
 
 def implausibility(measurement: WindowMeasurement) -> str | None:
@@ -60,7 +78,7 @@ def implausibility(measurement: WindowMeasurement) -> str | None:
         return f"a window of {duration:g} s"
     for what, metres in (
         ("displacement", measurement.displacement_m),
-        ("path", measurement.path_length_m),
+        ("path", measurement.path_m),
     ):
         speed = metres / duration
         if not speed <= MAX_PLAUSIBLE_SPEED_M_S:
@@ -71,12 +89,11 @@ def implausibility(measurement: WindowMeasurement) -> str | None:
     return None
 
 
-def _number(body: Mapping[str, Any], names: tuple[str, ...]) -> float | None:
-    for name in names:
-        value = body.get(name)
-        if isinstance(value, int | float) and not isinstance(value, bool):
-            number = float(value)
-            return number if math.isfinite(number) and number >= 0.0 else None
+def _number(body: Mapping[str, Any], name: str) -> float | None:
+    value = body.get(name)
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        number = float(value)
+        return number if math.isfinite(number) and number >= 0.0 else None
     return None
 
 
@@ -84,12 +101,12 @@ def measurement_from_json(body: Any) -> WindowMeasurement | None:
     """A measurement from the fitness endpoint's JSON, or None when it is not a valid one."""
     if not isinstance(body, Mapping) or body.get("valid", True) is False:
         return None
-    displacement = _number(body, ("displacement_m", "displacement"))
-    path = _number(body, ("path_length_m", "path_length", "path", "path_m"))
-    duration = _number(body, ("duration_s", "duration"))
+    displacement = _number(body, DISPLACEMENT_FIELD)
+    path = _number(body, PATH_FIELD)
+    duration = _number(body, DURATION_FIELD)
     if displacement is None or path is None or duration is None:
         return None
-    return WindowMeasurement(displacement, max(path, displacement), duration)
+    return WindowMeasurement.of(displacement, path, duration)
 
 
 class TrackingClient:

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from firmware.brains.gait_period import DEFAULT_PERIOD_S
 from firmware.config import ConfigError
 from genome.body import BodyError
 from genome.formats import read_genome
@@ -20,8 +19,8 @@ from genome.genome import Genome
 from sim.controllers import EvaluationRecord, finite
 from sim.physics import PhysicsSettings
 from sim.scenarios import ALGORITHMS, BRAIN_KINDS, add_driven, brain_genome, robot_config
-from sim.servo_models import DEFAULT_SERVO, SERVO_MODELS
 from sim.stability import SimulationError
+from sim.twin_options import add_twin_options, positive_number
 from sim.video import VideoError
 
 ERRORS = (
@@ -35,13 +34,6 @@ ERRORS = (
 )
 VIDEO_FPS = 25.0
 VIDEO_PROGRESS_S = 1.0  # a progress line per this much filmed simulation
-
-
-def _positive(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text}: must be a number > 0")
-    return value
 
 
 def _count(text: str) -> int:
@@ -63,26 +55,6 @@ def _genome(ref: str) -> Genome:
 def _physics(args: argparse.Namespace) -> PhysicsSettings:
     """The physics settings a command's --servo asks for."""
     return PhysicsSettings(servo=args.servo)
-
-
-def add_twin_options(parser: argparse.ArgumentParser, gait: bool = True) -> None:
-    """--servo (and --gait-period): wherever a twin is built."""
-    parser.add_argument(
-        "--servo",
-        choices=tuple(SERVO_MODELS),
-        default=DEFAULT_SERVO,
-        help="servo model: mg90s (the robot's, default), revolve (the thesis's simulator), "
-        "ideal (PyBullet's position motor, the twin's first)",
-    )
-    if gait:
-        parser.add_argument(
-            "--gait-period",
-            type=_positive,
-            default=DEFAULT_PERIOD_S,
-            metavar="S",
-            help=f"seconds per spline cycle (default {DEFAULT_PERIOD_S:g}, the 2016 robot's; "
-            "the thesis's simulator used 5)",
-        )
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -350,7 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="sine (a travelling wave, default), spline (random control points), cpg (random)",
     )
     run.add_argument(
-        "--seconds", type=_positive, default=10.0, help="simulated seconds (default 10)"
+        "--seconds", type=positive_number, default=10.0, help="simulated seconds (default 10)"
     )
     run.add_argument("--video", help="write a video of the gait (.mp4 or .gif)")
     run.add_argument("--direct", action="store_true", help="brain straight to the joints")
@@ -370,7 +342,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--evaluations", type=_count, default=30, help="evaluation windows (default 30)"
     )
     learn.add_argument(
-        "--eval-seconds", type=_positive, default=30.0, help="seconds per window (default 30)"
+        "--eval-seconds", type=positive_number, default=30.0, help="seconds per window (default 30)"
     )
     learn.add_argument("--seed", type=int, default=0, help="the learner's seed (default 0)")
     learn.add_argument("--arena", action="store_true", help="the thesis arena, not a plane")
@@ -382,11 +354,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser("bench", help="real-time factors")
     bench.add_argument(
-        "--seconds", type=_positive, default=30.0, help="simulated s per single run (default 30)"
+        "--seconds",
+        type=positive_number,
+        default=30.0,
+        help="simulated s per single run (default 30)",
     )
     bench.add_argument(
         "--crowd-seconds",
-        type=_positive,
+        type=positive_number,
         default=10.0,
         help="simulated s of the 30-robot world (default 10)",
     )
@@ -407,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
     stability = sub.add_parser("stability", help="random bodies must not blow up")
     stability.add_argument("--bodies", type=int, default=1000, help="random bodies (default 1000)")
     stability.add_argument(
-        "--seconds", type=_positive, default=30.0, help="simulated s per body (default 30)"
+        "--seconds", type=positive_number, default=30.0, help="simulated s per body (default 30)"
     )
     stability.add_argument(
         "--first-seed", type=int, default=0, help="seed of the first random body (default 0)"

@@ -16,15 +16,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from arena.server.trails import Trail, TrailParams
+from arena.server.trails import FitnessReport, Trail, TrailParams
 from firmware.brains.base import NO_SENSORS, Brain
 from firmware.config import RobotConfig
 from firmware.learning.base import Learner
-from firmware.tracking import WindowMeasurement
+from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
+from firmware.runtime.loop import Measured, RobotLoop
+from firmware.tracking import WindowMeasurement, walked_path
 from sim.light_model import LightModel
 from sim.physics import PhysicsSettings
 from sim.plausibility import Plausibility, PlausibilityMonitor
-from sim.robot import SimRobot
+from sim.robot import CoreMotion, SimRobot
 from sim.twin import NO_NOISE, FirmwareTwin, TwinNoise
 
 TRACKING_EVERY_TICKS = 2  # 25 fixes per second, about an overhead webcam's rate
@@ -71,6 +73,87 @@ class DirectController:
         self.robot.set_targets(self.brain.step(t, self.period, NO_SENSORS).tolist())
 
 
+class _TrailTracking:
+    """The arena's part of a window, done on the twin's ground-truth trail."""
+
+    def __init__(self, robot: SimRobot, trail: Trail) -> None:
+        self.robot = robot
+        self.trail = trail
+        self.motion: CoreMotion | None = None  # this tick's physics state
+        self.tracked = False  # whether this tick's fix is in the trail already
+        self.report: FitnessReport | None = None
+        self._ready: list[Measured] = []
+
+    def start(self, index: int, t: float) -> None:
+        self.trail.start(t)
+
+    def end(self, window: WindowEnd, t: float) -> None:
+        if not self.tracked:
+            self.trail.add(self.robot.fix(t, self.motion))
+        report = self.report = self.trail.report(t)
+        measurement = (
+            WindowMeasurement.of(report.displacement, report.path, report.duration)
+            if report.valid
+            else None
+        )
+        self._ready.append(Measured(window, measurement))
+
+    def ready(self) -> list[Measured]:
+        ready, self._ready = self._ready, []
+        return ready
+
+
+class _Records:
+    """Each finished window as an EvaluationRecord, with its plausibility figures."""
+
+    def __init__(
+        self, name: str, tracking: _TrailTracking, monitor: PlausibilityMonitor | None
+    ) -> None:
+        self.name = name
+        self.tracking = tracking
+        self.monitor = monitor
+        self.records: list[EvaluationRecord] = []
+        self.last: EvaluationRecord | None = None
+
+    def ticked(self, out: TickOutput, t: float) -> None:
+        monitor = self.monitor
+        if monitor is not None:
+            if out.window_started is not None:
+                monitor.take()  # the window's figures start now
+            monitor.sample()
+
+    def evaluated(self, measured: Measured, evaluation: Evaluation, core: RobotCore) -> None:
+        end, report = measured.window, self.tracking.report
+        assert report is not None, "a window is measured before it is evaluated"
+        record = EvaluationRecord(
+            self.name,
+            end.index,
+            end.started_s,
+            end.ended_s,
+            report.displacement,
+            walked_path(report.path, report.displacement),
+            report.duration,
+            evaluation.fitness,
+            evaluation.reason,
+            end.light_mean,
+            self.monitor.take() if self.monitor is not None else None,
+        )
+        self.records.append(record)
+        self.last = record
+
+    def window_started(self, index: int, t: float) -> None:
+        pass
+
+    def window_abandoned(self, index: int, t: float) -> None:
+        pass
+
+    def window_ended(self, window: WindowEnd, t: float) -> None:
+        pass
+
+    def life_state(self, state: str, t: float) -> None:
+        pass
+
+
 class FirmwareController:
     """The firmware in the loop, plus the tracking server's trail and window measurement."""
 
@@ -90,56 +173,28 @@ class FirmwareController:
         self.twin = FirmwareTwin(robot, config, learner, settings, light, clock, rng, noise)
         self.robot = robot
         self.trail = Trail(trail_params, clock())
-        self.records: list[EvaluationRecord] = []
         self.monitor = monitor  # per-window plausibility figures, when given
+        self._tracking = _TrailTracking(robot, self.trail)
+        self._events = _Records(robot.name, self._tracking, monitor)
+        self.loop = RobotLoop(self.twin.core, self._tracking, self._events)
+        self.records = self._events.records
         self._ticks = 0
 
     def tick(self, t: float) -> EvaluationRecord | None:
         """One firmware tick; the evaluation that finished at it, if one did."""
-        robot, trail = self.robot, self.trail
+        robot, tracking = self.robot, self._tracking
         motion = robot.core_state()  # the physics has not moved since: one read
         ticks = self._ticks
-        tracked = ticks % TRACKING_EVERY_TICKS == 0
-        if tracked:
-            trail.add(robot.fix(t, motion))
+        tracking.motion = motion
+        tracking.tracked = ticks % TRACKING_EVERY_TICKS == 0
+        if tracking.tracked:
+            self.trail.add(robot.fix(t, motion))
         self._ticks = ticks + 1
-        out = self.twin.tick(motion)
-        monitor = self.monitor
-        if monitor is not None:
-            if out.window_started is not None:
-                monitor.take()  # the window's figures start now
-            monitor.sample()
-        if out.window_started is not None:
-            trail.start(t)
-        end = out.window_end
-        if end is None:
-            return None
-        if not tracked:
-            trail.add(robot.fix(t, motion))
-        report = trail.report(t)
-        measurement = (
-            WindowMeasurement(
-                report.displacement, max(report.path, report.displacement), report.duration
-            )
-            if report.valid
-            else None
-        )
-        evaluation = self.twin.complete(end.index, measurement, end.light_mean)
-        record = EvaluationRecord(
-            self.robot.name,
-            end.index,
-            end.started_s,
-            end.ended_s,
-            report.displacement,
-            max(report.path, report.displacement),
-            report.duration,
-            evaluation.fitness,
-            evaluation.reason,
-            end.light_mean,
-            monitor.take() if monitor is not None else None,
-        )
-        self.records.append(record)
-        return record
+        self._events.last = None
+        sensors = self.twin.sense(motion)
+        out = self.loop.step(t, sensors)
+        self.twin.actuate(out)
+        return self._events.last
 
     def best_speed(self) -> float:
         """The fastest window so far (m/s)."""

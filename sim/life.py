@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import logging
 import math
 import time
 from collections.abc import Callable
@@ -45,26 +44,20 @@ from firmware.config import (
     RobotConfig,
     load_config,
 )
-from firmware.credentials import generate_key_file, load_key_file, public_key_from_hex
-from firmware.learning.base import Learner
 from firmware.learning.rlpower import VARIANTS
-from firmware.mating.credentials import CertificateKeeper, credentials_from
-from firmware.runtime.learners import make_learner
-from firmware.runtime.logs import JsonFormatter
-from firmware.runtime.service import mating_step, tracking_client
 from genome.formats import read_genome
 from genome.formats.canonical_json import parse_json, write_json
-from genome.genome import Genome
 from production.pack import PackOptions, build_pack
-from sim.life_arena import ArenaError, ArenaKeys, ArenaProcess, free_udp_ports
-from sim.life_mating import SimTimeMatingAgent
+from sim.life_arena import ArenaKeys, ArenaProcess, free_udp_ports
+from sim.life_robot import (
+    TwinRobot,
+    distance_to_leds,
+    robot_key_for,
+)
 from sim.life_tracking import CameraFeed, GroundTruthFeed
 from sim.photocell import PhotocellModel
 from sim.physics import PhysicsSettings
-from sim.righting import Righter
-from sim.robot import SimRobot
 from sim.servo_models import DEFAULT_SERVO
-from sim.twin import FirmwareTwin
 from sim.world import ARENA_LEDS, World
 
 PARENTS = ("listing-spider", "listing-gecko")
@@ -149,49 +142,9 @@ class LifeEvent:
     data: dict[str, Any] = field(default_factory=dict, hash=False)
 
 
-@dataclass(frozen=True)
-class EvaluationPoint:
-    """One finished evaluation as the robot's firmware scored it."""
-
-    robot: str
-    index: int
-    t: float
-    fitness: float | None
-    displacement_m: float
-    path_m: float
-    light: float | None
-    distance_m: float  # from the LEDs' middle at the window's end
-    light_gain: float | None = None
-
-
-def distance_to_leds(x: float, y: float) -> float:
-    """Floor distance (m) from a point to the middle of the two LEDs."""
-    return MATING_AREA.distance(x, y)
-
-
 def life_light() -> PhotocellModel:
     """The robots' photocell in a life run: 85 % at the mating area's edge."""
     return PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, FERTILE_THRESHOLD)
-
-
-def robot_key_for(folder: Path) -> str:
-    """Make a robot's key pair in folder/robot.key, as at its build; its public key."""
-    return generate_key_file(folder / "robot.key", overwrite=True).public_hex
-
-
-def robot_logger(name: str, path: Path) -> logging.Logger:
-    """A JSON-lines logger (the firmware's format) writing to `path` only."""
-    logger = logging.getLogger(f"sim.life.{name}.{id(path)}")
-    for handler in list(logger.handlers):
-        logger.removeHandler(handler)
-        handler.close()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handler = logging.FileHandler(path, encoding="utf-8")
-    handler.setFormatter(JsonFormatter())
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
-    logger.propagate = False
-    return logger
 
 
 def life_config(
@@ -248,53 +201,6 @@ def life_config(
         paths=paths,
         evaluation_time_s=evaluation_s,
     )
-
-
-class TwinRobot:
-    """One robot of the run: its firmware on the twin, its tracking client and mating agent."""
-
-    def __init__(
-        self,
-        genome: Genome,
-        config: RobotConfig,
-        world: World,
-        pose: tuple[float, float, float],
-        rng: np.random.Generator,
-        born_s: float,
-        mating_seed: int,
-    ) -> None:
-        self.name = config.name
-        self.genome = genome
-        self.config = config
-        self.born_s = born_s
-        self.robot: SimRobot = world.add_robot(
-            genome.body, config.name, pose[:2], pose[2], config.marker_id
-        )
-        self.righter = Righter(self.robot)  # the operator who puts it back on its feet
-        self.learner: Learner | None = make_learner(config)
-        self.twin = FirmwareTwin(
-            self.robot, config, self.learner, world.settings, world.light, lambda: world.time, rng
-        )
-        # The twin's FirmwareTwin made its own core from the same config and learner.
-        self.logger = robot_logger(config.name, config.paths.log)
-        key = load_key_file(config.paths.key)  # made at its "build" (robot_key_for)
-        self.tracking = tracking_client(config, key)
-        authority = public_key_from_hex(config.arena_public_key, "arena_public_key")
-        keeper = CertificateKeeper(
-            tracking_client(config, key), authority, clock=lambda: world.time
-        )
-        self.agent = SimTimeMatingAgent(
-            config, genome, self.logger, credentials_from(key, authority, keeper), mating_seed
-        )
-        self.evaluations: list[EvaluationPoint] = []
-        self.state = ""
-        self.first_fertile: tuple[float, float] | None = None  # (sim t, wall s)
-        self.start_fix = self.robot.fix(world.time)
-
-    @property
-    def marker(self) -> int:
-        """The robot's marker id."""
-        return self.config.marker_id
 
 
 class LifeRun:
@@ -379,6 +285,7 @@ class LifeRun:
             np.random.default_rng([self.options.seed, marker]),
             world.time,
             self.options.seed * 100 + marker,
+            self,
         )
         self.event(
             world.time,
@@ -392,79 +299,7 @@ class LifeRun:
     # --- the loop --------------------------------------------------------------------------
 
     def _tick_robot(self, r: TwinRobot, world: World, feed: GroundTruthFeed) -> None:
-        t = world.time
-        out = r.twin.tick()
-        if out.window_started is not None:
-            feed.flush()
-            r.tracking.start_window()
-        if out.window_abandoned is not None:
-            self.event(
-                t,
-                "waiting",
-                r.name,
-                f"stands still for a mate (up to {r.config.mating.wait_for_mate_s:.0f} s); "
-                f"window #{out.window_abandoned} dropped",
-            )
-        r.agent.step(t)
-        drained = list(r.agent.events.queue)  # what mating_step is about to hand the life machine
-        mating_step(r.twin.core, r.learner, r.agent, r.logger)
-        for item in drained:
-            partner = None if item.agreement is None else item.agreement.partner
-            if item.kind in ("agreed", "uploaded", "refused"):
-                self.event(t, item.kind, r.name, f"partner {partner}: {item.detail}".strip(": "))
-                if item.kind == "uploaded":
-                    self._look_for_child(t, item.upload.answer if item.upload else None)
-        state = r.twin.core.life.state.value
-        if state != r.state:
-            r.state = state
-            try:
-                if not r.tracking.report_state(state):
-                    raise ArenaError(f"report_state: {r.tracking.last_error}")
-            except ArenaError as error:
-                self.say(f"warning: {error}")
-            if state == "fertile" and r.first_fertile is None:
-                r.first_fertile = (t, self.wall())
-                fix = r.robot.fix(t)
-                self.event(
-                    t,
-                    "fertile",
-                    r.name,
-                    f"light {r.twin.last_light or 0.0:.2f} at ({fix.x:.2f}, {fix.y:.2f}), "
-                    f"{distance_to_leds(fix.x, fix.y):.2f} m from the LEDs, after "
-                    f"{r.twin.core.evaluations} evaluations",
-                )
-            elif state in ("mating", "cooldown"):
-                self.event(t, state, r.name, "life state")
-        end = out.window_end
-        if end is not None:
-            feed.flush()
-            measurement = r.tracking.fetch_measurement()
-            evaluation = r.twin.complete(end.index, measurement, end.light_mean)
-            fix = r.robot.fix(t)
-            point = EvaluationPoint(
-                r.name,
-                end.index,
-                t,
-                evaluation.fitness,
-                0.0 if measurement is None else measurement.displacement_m,
-                0.0 if measurement is None else measurement.path_length_m,
-                end.light_mean,
-                distance_to_leds(fix.x, fix.y),
-                end.light_gain,
-            )
-            r.evaluations.append(point)
-            fitness = "-" if point.fitness is None else f"{point.fitness:.3f}"
-            light = "-" if point.light is None else f"{point.light:.2f}"
-            if point.light_gain is not None:
-                light += f" (gain {point.light_gain:+.2f})"
-            self.event(
-                t,
-                "evaluation",
-                r.name,
-                f"#{end.index:<3d} fitness {fitness:>6}  moved {point.displacement_m:.2f} m  "
-                f"light {light}  {point.distance_m:.2f} m from the LEDs"
-                + ("" if evaluation.reason == "ok" else f"  ({evaluation.reason})"),
-            )
+        r.tick(world.time, feed)
 
     def _right_fallen(self, t: float) -> None:
         """The operator rights robots that have lain on their back or side (sim.righting)."""
@@ -479,7 +314,8 @@ class LifeRun:
                     f"set upright at ({righting.x:.2f}, {righting.y:.2f}) by the operator",
                 )
 
-    def _look_for_child(self, t: float, answer: Any) -> None:
+    def look_for_child(self, t: float, answer: Any) -> None:
+        """Note the child an upload's answer says was born."""
         if self.child is not None or not isinstance(answer, dict):
             return
         child_id = answer.get("offspring")
@@ -551,6 +387,7 @@ class LifeRun:
             np.random.default_rng([self.options.seed, 99]),
             t,
             self.options.seed * 100 + 99,
+            self,
         )
         self.event(
             t,

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from firmware.config import DEFAULT_WAIT_FOR_MATE_S
+from sim.twin_options import add_twin_options
 
 DEFAULT_OUT = Path("life-out")
 
@@ -103,7 +104,6 @@ def register(sub: Any) -> None:
         default="B",
         help="RL PoWER variant of the robots' learners (default B, the 2016 robots')",
     )
-    from sim.cli import add_twin_options
 
     add_twin_options(life)
     life.set_defaults(gait_period=None)  # the build packs' robot.toml unless asked

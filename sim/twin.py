@@ -1,10 +1,11 @@
 """The unchanged firmware inside a simulated robot: RobotCore and the real drivers on twin buses.
 
-Per control tick, in this order (the firmware service's tick without threads and network):
-physics state -> chips (`TwinChips.sense`), `hardware.read_sensors()` through the MPU-6050 and
-light drivers, `RobotCore.tick(t, sensors)`, `hardware.servos.command(targets, period)` through
-the PCA9685 (or pigpio) driver, `hardware.show(led)`, then the pulses the chips carry become
-joint targets via each servo's calibration. The clock the drivers see is simulation time;
+Per control tick, as on the Pi: physics state -> chips (`TwinChips.sense`),
+`hardware.read_sensors()` through the MPU-6050 and light drivers (`sense`), the firmware's
+own loop (`firmware.runtime.loop.RobotLoop.step`, which the caller plugs with the twin's
+tracking), then `hardware.servos.command(targets, period)` through the PCA9685 (or pigpio)
+driver and `hardware.show(led)` (`actuate`); the pulses the chips carry become joint targets
+via each servo's calibration. The clock the drivers see is simulation time;
 their `sleep` (only used during set-up on a bus that never fails) does not move it.
 """
 
@@ -15,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from firmware.brains.base import SensorReadings
 from firmware.config import RobotConfig
 from firmware.learning.base import Learner
-from firmware.runtime.core import Evaluation, RobotCore, TickOutput
+from firmware.runtime.core import RobotCore, TickOutput
 from firmware.runtime.hardware import RobotHardware, build_hardware
-from firmware.tracking import WindowMeasurement
 from sim.light_model import LightModel
 from sim.physics import PhysicsSettings
 from sim.robot import CoreMotion, SimRobot
@@ -77,12 +78,12 @@ class FirmwareTwin:
         self._clock = clock
         self.last_light: float | None = None
 
-    def tick(self, motion: CoreMotion | None = None) -> TickOutput:
-        """One firmware tick at the current simulation time; joint targets are set.
+    def sense(self, motion: CoreMotion | None = None) -> SensorReadings:
+        """This tick's readings through the chips and drivers, at the current simulation time.
 
         `motion` is this tick's `robot.core_state()` if the caller read it already.
         """
-        robot, chips, hardware = self.robot, self.chips, self.hardware
+        robot, chips = self.robot, self.chips
         if motion is None:
             motion = robot.core_state()
         level = None
@@ -90,19 +91,15 @@ class FirmwareTwin:
             point, facing = robot.light_sensor(motion)
             level = self.light.level(point, facing)
         chips.sense(motion.rotation, motion.velocity, motion.angular, level)
-        sensors = hardware.read_sensors()
+        sensors = self.hardware.read_sensors()
         self.last_light = sensors.light
-        out = self.core.tick(self._clock(), sensors)
-        hardware.servos.command(out.targets_rad, self.period)
-        hardware.show(out.led)
-        robot.set_targets(chips.servo_targets(self.pi))
-        return out
+        return sensors
 
-    def complete(
-        self, index: int, measurement: WindowMeasurement | None, light_mean: float | None
-    ) -> Evaluation:
-        """Hand a window's measurement to the core (its learner proposes the next policy)."""
-        return self.core.complete(index, measurement, light_mean)
+    def actuate(self, out: TickOutput) -> None:
+        """Drive the servos and the LED with a tick's output; the joints get their targets."""
+        self.hardware.servos.command(out.targets_rad, self.period)
+        self.hardware.show(out.led)
+        self.robot.set_targets(self.chips.servo_targets(self.pi))
 
     def led_colour(self) -> str:
         """The colour the status LED shows now."""

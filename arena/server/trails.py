@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from arena.fix import Fix
-from firmware.tracking import MAX_PLAUSIBLE_SPEED_M_S  # the robots' limit, shared
+from firmware.tracking import MAX_PLAUSIBLE_SPEED_M_S, walked_path  # the robots' rules, shared
 
 DIRECTED_EPSILON = 1e-9  # the "infinitesimal constant" of eq. 6.5
 DIRECTED_PENALTY_FACTOR = 0.01  # fp of eq. 6.3, as in the thesis experiments
@@ -129,8 +129,8 @@ def directed_fitness(
 ) -> DirectedFitness:
     """Directed locomotion fitness (eq. 6.5) from start c0 to end c1 along target direction.
 
-    lengthTra is taken as max(path, displacement): the deadband may leave the path a little
-    short of the straight distance, and the trajectory can never be shorter than that.
+    lengthTra is the walked path (firmware.tracking.walked_path): never shorter than the
+    straight distance.
     """
     dx, dy = end[0] - start[0], end[1] - start[1]
     distance = math.hypot(dx, dy)
@@ -139,7 +139,7 @@ def directed_fitness(
     sign = 1.0 if delta < math.pi / 2 else -1.0
     projection = sign * abs(along)
     penalty = penalty_factor * abs(-dx * math.sin(target) + dy * math.cos(target))
-    length = max(path, distance)
+    length = walked_path(path, distance)
     fitness = abs(projection) / (length + DIRECTED_EPSILON) * (projection / (delta + 1.0) - penalty)
     return DirectedFitness(target, delta, projection, penalty, fitness)
 

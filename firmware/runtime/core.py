@@ -186,7 +186,7 @@ class RobotCore:
             return None, problem
         term = gain if self.weights.light_term == "gain" else light_mean
         light = min(max(term or 0.0, 0.0), 1.0)
-        fitness = self.weights.score(measurement.path_length_m, measurement.displacement_m, light)
+        fitness = self.weights.score(measurement.path_m, measurement.displacement_m, light)
         if not math.isfinite(fitness):
             return None, f"fitness {fitness} is not a number the learner can rank"
         return fitness, "ok"

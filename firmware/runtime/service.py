@@ -26,17 +26,17 @@ from typing import IO
 
 from firmware.config import RobotConfig
 from firmware.credentials import RobotKey, load_key_if_present, public_key_from_hex
-from firmware.learning.base import Learner
-from firmware.life import LifeState
-from firmware.mating.agent import MatingAgent, Snapshot, load_own_genome
+from firmware.mating.agent import MatingAgent, load_own_genome
 from firmware.mating.credentials import CertificateKeeper, credentials_from
-from firmware.runtime.background import Job, TrackingWorker
+from firmware.runtime.background import TrackingWorker
 from firmware.runtime.checkpoint import load_checkpoint
 from firmware.runtime.core import RobotCore
 from firmware.runtime.hardware import RobotHardware, open_hardware
 from firmware.runtime.heartbeat import HeartbeatWriter, WatchdogMonitor, watchdog_beat_path
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import log_event
+from firmware.runtime.loop import RobotLoop
+from firmware.runtime.pi_ports import AgentMating, LoggedEvents, WorkerTracking
 from firmware.runtime.runner import RealTimeRunner
 from firmware.tracking import TrackingClient
 
@@ -134,44 +134,6 @@ def open_mating(
     return None
 
 
-def snapshot(core: RobotCore, learner: Learner | None) -> Snapshot:
-    """What the robot offers a partner now: best fitness, best brain, learned CPPNs."""
-    best = None if learner is None else learner.best()
-    heritage = None
-    pass_on = getattr(learner, "heritage", None)
-    if callable(pass_on):
-        from firmware.learning.seeding import heritage_to_json
-
-        heritage = heritage_to_json(pass_on("lamarckian"))
-    return Snapshot(core.best_fitness, None if best is None else best[0], heritage)
-
-
-def mating_step(
-    core: RobotCore, learner: Learner | None, agent: MatingAgent, logger: logging.Logger
-) -> None:
-    """Hand the agent's reports to the life machine; start or cancel rounds by fertility."""
-    life = core.life
-    while not agent.events.empty():
-        event = agent.events.get_nowait()
-        if event.kind == "agreed":
-            life.agreed()
-        elif event.kind in ("uploaded", "refused"):
-            life.mating_over(event.kind == "uploaded")
-        log_event(
-            logger,
-            "mating_" + event.kind,
-            partner=None if event.agreement is None else event.agreement.partner,
-            pair=None if event.agreement is None else event.agreement.pair,
-            detail=event.detail,
-            state=life.state.value,
-        )
-    if life.state is LifeState.FERTILE:
-        if not agent.busy:
-            agent.begin_round(snapshot(core, learner))
-    elif life.state is not LifeState.MATING:
-        agent.cancel()
-
-
 class FirmwareRun:
     """One `firmware run`: set up, loop, and always relax on the way out."""
 
@@ -251,7 +213,12 @@ class FirmwareRun:
         }
         period = 1.0 / config.tick_rate_hz
         health = {"imu": False, "light": False}
-        life_state = [""]
+        loop = RobotLoop(
+            core,
+            WorkerTracking(worker),
+            LoggedEvents(logger, worker),
+            None if agent is None else AgentMating(agent, learner, logger),
+        )
         status = 0
         try:
 
@@ -261,62 +228,12 @@ class FirmwareRun:
                     log_event(logger, "stall", logging.WARNING, late_s=round(late, 4))
                 self._apply_faults(hardware, t)
                 sensors = hardware.read_sensors()
-                for name, stale in (
-                    ("imu", hardware.health.imu_stale),
-                    ("light", hardware.health.light_stale),
-                ):
-                    if stale != health[name]:
-                        health[name] = stale
-                        event = "sensor_stale" if stale else "sensor_fresh"
-                        log_event(
-                            logger,
-                            event,
-                            logging.WARNING if stale else logging.INFO,
-                            sensor=name,
-                            t=round(t, 3),
-                        )
-                while not worker.results.empty():
-                    result = worker.results.get_nowait()
-                    evaluation = core.complete(
-                        result.window.index, result.measurement, result.window.light_mean
-                    )
-                    log_event(
-                        logger,
-                        "evaluation",
-                        index=evaluation.index,
-                        fitness=evaluation.fitness,
-                        valid=evaluation.fitness is not None,
-                        reason=evaluation.reason,
-                        tracking_error=None if evaluation.fitness is not None else result.error,
-                        evaluations=core.evaluations,
-                        best_fitness=core.best_fitness,
-                    )
-                    worker.submit(Job("save", checkpoint=evaluation.checkpoint))
-                out = core.tick(t, sensors)
-                if agent is not None:
-                    mating_step(core, learner, agent, logger)
-                if core.life.state.value != life_state[0]:
-                    life_state[0] = core.life.state.value
-                    log_event(logger, "life_state", state=life_state[0], t=round(t, 3))
-                    worker.submit(Job("state", state=life_state[0]))
+                self._log_staleness(hardware, health, t)
+                out = loop.step(t, sensors)
                 supervised = supervision is None or self._supervised(supervision, hardware, runner)
                 if supervised:
                     hardware.servos.command(out.targets_rad, period)
                 hardware.show(out.led)
-                if out.window_started is not None:
-                    worker.submit(Job("start", out.window_started))
-                    log_event(logger, "window_start", index=out.window_started, t=round(t, 3))
-                if out.window_abandoned is not None:
-                    log_event(logger, "window_abandoned", index=out.window_abandoned, t=round(t, 3))
-                if out.window_end is not None:
-                    worker.submit(Job("fetch", window=out.window_end))
-                    log_event(
-                        logger,
-                        "window_end",
-                        index=out.window_end.index,
-                        t=round(t, 3),
-                        light_mean=out.window_end.light_mean,
-                    )
                 heartbeat.beat()
 
             stats = runner.run(step, options.duration_s)
@@ -355,6 +272,22 @@ class FirmwareRun:
             **stats.to_json(),
         )
         return status
+
+    def _log_staleness(self, hardware: RobotHardware, health: dict[str, bool], t: float) -> None:
+        """Log a sensor going stale or fresh again."""
+        for name, stale in (
+            ("imu", hardware.health.imu_stale),
+            ("light", hardware.health.light_stale),
+        ):
+            if stale != health[name]:
+                health[name] = stale
+                log_event(
+                    self.logger,
+                    "sensor_stale" if stale else "sensor_fresh",
+                    logging.WARNING if stale else logging.INFO,
+                    sensor=name,
+                    t=round(t, 3),
+                )
 
     def _supervised(
         self, supervision: WatchdogMonitor, hardware: RobotHardware, runner: RealTimeRunner

@@ -16,7 +16,7 @@ def test_start_then_fitness_signed_with_the_robot_key() -> None:
         assert client.start_window()
         measurement = client.fetch_measurement()
         assert measurement is not None and measurement.duration_s > 0.0
-        assert measurement.path_length_m == pytest.approx(1.5 * measurement.displacement_m)
+        assert measurement.path_m == pytest.approx(1.5 * measurement.displacement_m)
         assert tracker.requests[0] == ("POST", "/api/tracking/7/start", "7")
         assert tracker.requests[1] == ("GET", "/api/tracking/7/fitness", "7")
 
@@ -49,9 +49,12 @@ def test_unreachable_server_gives_none_after_bounded_retries() -> None:
 
 
 def test_measurement_json_validation() -> None:
-    good = {"displacement_m": 0.5, "path_length_m": 0.7, "duration_s": 30.0}
+    good = {"displacement": 0.5, "path": 0.7, "duration": 30.0}
     assert measurement_from_json(good) == WindowMeasurement(0.5, 0.7, 30.0)
+    assert measurement_from_json({**good, "path": 0.4}) == WindowMeasurement(0.5, 0.5, 30.0)
     assert measurement_from_json({**good, "valid": False}) is None
-    assert measurement_from_json({**good, "duration_s": float("nan")}) is None
+    assert measurement_from_json({**good, "duration": float("nan")}) is None
+    old = {"displacement_m": 0.5, "path_length_m": 0.7, "duration_s": 30.0}
+    assert measurement_from_json(old) is None  # one spelling: the arena's
     assert measurement_from_json({"displacement": 0.5}) is None
     assert measurement_from_json([1, 2]) is None

@@ -10,6 +10,7 @@ from arena.server.config import ArenaGeometry
 from arena.server.store import EvaluationRow
 from arena.server.tracker import Evaluations, Position, RobotView
 from arena.server.trails import DirectedFitness, FitnessReport, Window
+from firmware.tracking import DISPLACEMENT_FIELD, DURATION_FIELD, PATH_FIELD
 
 
 def decimate(
@@ -41,9 +42,9 @@ def fitness_json(report: FitnessReport) -> dict[str, Any]:
     online = report.online
     return {
         "start": report.start,
-        "duration": report.duration,
-        "displacement": report.displacement,
-        "path": report.path,
+        DURATION_FIELD: report.duration,
+        DISPLACEMENT_FIELD: report.displacement,
+        PATH_FIELD: report.path,
         "speed": report.speed,
         "valid": report.valid,
         "reason": report.reason,
