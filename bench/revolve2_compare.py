@@ -77,7 +77,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from genome.genome import Genome
-    from sim.physics import PhysicsSettings
+    from sim.world.physics import PhysicsSettings
 
 TWIN_ROBOT = "spider9"
 REVOLVE2_VERSION = "1.2.4"
@@ -368,7 +368,7 @@ def main() -> None:
     python = ensure_revolve2_venv(args.revolve2_venv)
 
     from genome.formats import read_genome
-    from sim.physics import DEFAULT_PHYSICS
+    from sim.world.physics import DEFAULT_PHYSICS
 
     settings = dataclasses.replace(
         DEFAULT_PHYSICS, time_step_s=args.time_step, control_hz=args.control_hz

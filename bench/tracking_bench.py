@@ -16,7 +16,8 @@ import cv2
 import numpy as np
 
 from arena.vision.board import BoardSpec
-from arena.vision.calibration import ReferenceMarker, calibrate_camera, calibrate_floor
+from arena.vision.calibration import ReferenceMarker, calibrate_camera
+from arena.vision.floor_calibration import calibrate_floor
 from arena.vision.sources import Frame
 from arena.vision.synthetic import FrameRenderer, random_robot_poses, render_board_views
 from arena.vision.tracker import Tracker, TrackerSettings

@@ -27,9 +27,9 @@ import pybullet as pb
 from genome.formats import read_genome
 from genome.genome import Genome
 from sim.bench import BENCH_ROBOT
-from sim.controllers import FirmwareController
 from sim.scenarios import Driven, add_driven, robot_config, run_world
-from sim.world import World
+from sim.twin.controllers import FirmwareController
+from sim.world.scene import World
 
 
 def _call_cost(clock: Callable[[], float], calls: int = 100_000) -> float:

@@ -1,10 +1,11 @@
 """The PyBullet twin: any genome as a simulated robot, running the unchanged firmware.
 
-Entry points: `sim.world.World` (plane or arena, robots, fixed-step time), `sim.twin`
-(firmware on twin buses), `sim.controllers` (direct brain or firmware plus the arena's
-trail), `sim.scenarios` (run and learn), `sim.urdf`, `sim.render`, `python -m sim`.
+Floors: `sim.body` (layout, PyBullet builder, URDF), `sim.world` (physics, the scene: plane
+or arena, light, servo models, the robot body), `sim.twin` (the firmware on twin buses, the
+controllers, plausibility), `sim.media` (renders, videos), `sim.life` (the life cycle),
+`sim.study` (the thesis studies); `sim.scenarios` (run and learn), `python -m sim`.
 """
 
-from sim.quiet_pybullet import import_pybullet_quietly
+from sim.world.quiet_pybullet import import_pybullet_quietly
 
 import_pybullet_quietly()

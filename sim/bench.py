@@ -21,9 +21,9 @@ import numpy as np
 
 from genome.formats import read_genome
 from genome.genome import Genome
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
 from sim.scenarios import add_driven, robot_config, run_world
-from sim.world import World
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.world.scene import World
 
 BENCH_ROBOT = "spider9"
 SINGLE_REPEATS = 3

@@ -16,12 +16,12 @@ from genome.body import BodyError
 from genome.formats import read_genome
 from genome.formats.common import GenomeFileError
 from genome.genome import Genome
-from sim.controllers import EvaluationRecord, finite
-from sim.physics import PhysicsSettings
+from sim.media.video import VideoError
 from sim.scenarios import ALGORITHMS, BRAIN_KINDS, add_driven, brain_genome, robot_config
-from sim.stability import SimulationError
-from sim.twin_options import add_twin_options, positive_number
-from sim.video import VideoError
+from sim.twin.controllers import EvaluationRecord, finite
+from sim.twin.options import add_twin_options, positive_number
+from sim.world.physics import PhysicsSettings
+from sim.world.stability import SimulationError
 
 ERRORS = (
     GenomeFileError,
@@ -59,10 +59,10 @@ def _physics(args: argparse.Namespace) -> PhysicsSettings:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Walk a robot with a brain, through its firmware (default) or directly; maybe film it."""
-    from sim.render import chase_frame
+    from sim.media.render import chase_frame
+    from sim.media.video import VideoWriter
     from sim.scenarios import run_world
-    from sim.video import VideoWriter
-    from sim.world import World
+    from sim.world.scene import World
 
     genome = _genome(args.genome)
     name = genome.name or "robot"
@@ -182,8 +182,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_servo_test(args: argparse.Namespace) -> int:
-    """Measure a servo model on the one-hinge rig (sim.servo_test)."""
-    from sim.servo_test import servo_test
+    """Measure a servo model on the one-hinge rig (sim.world.servo_test)."""
+    from sim.world.servo_test import servo_test
 
     result = servo_test(args.servo)
     if args.json:
@@ -210,7 +210,7 @@ def cmd_servo_test(args: argparse.Namespace) -> int:
 
 def cmd_urdf(args: argparse.Namespace) -> int:
     """Write a genome's URDF."""
-    from sim.urdf import write_urdf
+    from sim.body.urdf import write_urdf
 
     genome = _genome(args.genome)
     write_urdf(genome, Path(args.output))
@@ -309,7 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m sim`."""
     parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    from sim.life_cli import register as register_life
+    from sim.life.cli import register as register_life
 
     register_life(sub)  # the main job first
 

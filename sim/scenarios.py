@@ -20,10 +20,10 @@ from firmware.brains.spline import SplinePolicy
 from firmware.config import BrainConfig, LearnerConfig, RobotConfig, config_for_body
 from firmware.runtime.learners import make_brain, make_learner
 from genome.genome import Genome
-from sim.controllers import DirectController, EvaluationRecord, FirmwareController
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
-from sim.robot import SimRobot
-from sim.world import World
+from sim.twin.controllers import DirectController, EvaluationRecord, FirmwareController
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.world.robot import SimRobot
+from sim.world.scene import World
 
 BRAIN_KINDS = ("spline", "cpg", "sine")
 ALGORITHMS = ("A", "B", "C", "D")
@@ -117,7 +117,7 @@ def add_driven(
 ) -> Driven:
     """Put a robot into the world, driven by its firmware or directly by the config's brain.
 
-    With `plausibility`, each firmware evaluation record carries sim.plausibility figures.
+    With `plausibility`, each firmware evaluation record carries sim.twin.plausibility figures.
     """
     robot = world.add_robot(genome.body, name, position, heading, config.marker_id)
     clock: Callable[[], float] = lambda: world.time  # noqa: E731

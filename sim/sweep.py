@@ -20,9 +20,9 @@ import numpy as np
 from genome import zoo
 from genome.genome import Genome
 from genome.variation import random_genome
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
-from sim.stability import SimulationError
-from sim.world import World
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.world.scene import World
+from sim.world.stability import SimulationError
 
 RANDOM_TARGET_PERIOD_S = 0.25
 OVERSHOOT_LIMIT_DEG = 5.0

@@ -18,11 +18,9 @@ from arena.vision.calibration import (
     Calibration,
     CalibrationError,
     calibrate_camera,
-    calibrate_floor,
-    floor_warnings,
     load_calibration,
-    parse_reference,
 )
+from arena.vision.floor_calibration import calibrate_floor, floor_warnings, parse_reference
 from arena.vision.markers import DEFAULT_DICTIONARY
 from arena.vision.sources import IMAGE_SUFFIXES, CaptureSettings, SourceError, open_source
 from arena.vision.tracker import (

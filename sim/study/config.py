@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.servo_models import SERVO_MODELS
+from sim.world.servo_models import SERVO_MODELS
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 REQUIRED_SCALES = ("ci", "paper")

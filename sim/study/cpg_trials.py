@@ -6,7 +6,7 @@ settle with all hinges at 0, then plays the brain for the evaluation time throug
 path (brain targets straight onto the joints, the same brains the firmware runs) on the
 settings' servo model (`TrialSettings.physics.servo`; every study names its scale's). The core's
 floor position is sampled every `sample_every_ticks` control ticks (10 Hz at 50 Hz), which is
-what the fitness functions read, and the plausibility monitor (sim.plausibility) samples every
+what the fitness functions read, and the plausibility monitor (sim.twin.plausibility) samples every
 control tick of the evaluation (not of the settle). A fresh world per trial makes a trial a pure
 function of (body, brain, settings): the order in which a study evaluates pairs cannot change
 results.
@@ -29,14 +29,14 @@ from firmware.brains.cppn import CPPN, cpg_from_cppn
 from firmware.learning.fitness import ONLINE_LOCOMOTION
 from firmware.learning.hyperneat import HyperNEAT
 from genome.body import Body
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
-from sim.plausibility import Plausibility
-from sim.servo_models import servo_model
-from sim.stability import SimulationError
-from sim.world import World
+from sim.twin.plausibility import Plausibility
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.world.scene import World
+from sim.world.servo_models import servo_model
+from sim.world.stability import SimulationError
 
 SAMPLE_EVERY_TICKS = 5
-# The record fields of the plausibility figures (sim.plausibility).
+# The record fields of the plausibility figures (sim.twin.plausibility).
 PLAUSIBILITY_KEYS: tuple[str, ...] = tuple(f.name for f in fields(Plausibility))
 
 
@@ -64,7 +64,7 @@ class TrialSettings:
 
     @classmethod
     def on(cls, servo: str, evaluation_s: float, settle_s: float = 1.0) -> TrialSettings:
-        """Trials on the servo model `servo` (sim.servo_models), default physics otherwise."""
+        """Trials on the servo model `servo` (sim.world.servo_models), default physics otherwise."""
         return cls(evaluation_s, settle_s, physics=PhysicsSettings(servo=servo))
 
     def __post_init__(self) -> None:

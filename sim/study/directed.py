@@ -18,7 +18,7 @@ from the thesis, both from the learner as built (firmware.learning.hyperneat):
 Per generation the task records the best and mean fitness of the population (elites
 included), the deviation delta (eq. 6.1, degrees) and distances of the generation's best
 controller and of the best so far, the population's mean delta (what Figure 6.4 plots) and
-the plausibility figures (sim.plausibility) of the generation's best controller's trial.
+the plausibility figures (sim.twin.plausibility) of the generation's best controller's trial.
 The summary keeps the run's best controller: its CPPN, measures (with its plausibility figures)
 and trajectory (Figure 6.5).
 """
@@ -36,7 +36,6 @@ from arena.server.trails import directed_fitness
 from firmware.brains.cppn import CPPN
 from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
 from genome.formats import read_genome
-from sim.plausibility import Plausibility
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.cpg_trials import (
     Trajectory,
@@ -45,6 +44,7 @@ from sim.study.cpg_trials import (
     plausibility_fields,
 )
 from sim.study.tasks import Task, TaskResult
+from sim.twin.plausibility import Plausibility
 
 # The nine robots of Figure 6.1 by size group (§6.2.3).
 SIZE_GROUPS: dict[str, tuple[str, ...]] = {

@@ -27,8 +27,8 @@ fitness, its born-with fitness (the best of its first HyperNEAT generation, i.e.
 inherited, as they came), the parental retention of its best CPPN (`seeding.parental_retention`:
 share of its hidden nodes and connections that came from the parents), the best-so-far curve,
 the morphological descriptors (Appendix B), the tree edit distance to each parent and the
-plausibility figures (sim.plausibility) of the trial that gave its fitness. Trials run on the
-servo model `servo` (sim.servo_models; a study passes its scale's). With
+plausibility figures (sim.twin.plausibility) of the trial that gave its fitness. Trials run on the
+servo model `servo` (sim.world.servo_models; a study passes its scale's). With
 `scratch_control` every child of generation 2 on also learns from random CPPNs with the same
 budget (that learner does not take part in evolution): fitness minus that scratch fitness is
 the Lamarckian advantage of Figures 10.7 and 10.10.
@@ -60,10 +60,10 @@ from genome.measures import Descriptors, descriptors
 from genome.tree_distance import tree_edit_distance
 from genome.validation import Limits
 from genome.variation import VariationConfig, random_genome, reproduce
-from sim.physics import PhysicsSettings
-from sim.servo_models import DEFAULT_SERVO, SERVO_MODELS
 from sim.study.config import task_seed
 from sim.study.cpg_trials import LearningRun, TrialSettings, learn_cpg, speed_fitness
+from sim.world.physics import PhysicsSettings
+from sim.world.servo_models import DEFAULT_SERVO, SERVO_MODELS
 
 INHERITANCES: tuple[str, ...] = ("lamarckian", "darwinian")
 DESCRIPTOR_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Descriptors))
@@ -90,7 +90,7 @@ class EvolutionSettings:
     min_active_hinges: int = 5
     scratch_control: bool = False
     max_attempts: int = 100
-    servo: str = DEFAULT_SERVO  # the trials' servo model (sim.servo_models)
+    servo: str = DEFAULT_SERVO  # the trials' servo model (sim.world.servo_models)
 
     def __post_init__(self) -> None:
         w = "evolution settings"
@@ -209,7 +209,7 @@ class RobotRecord:
     parent_parts: tuple[int, ...] = ()
     scratch_fitness: float | None = None
     scratch_curve: tuple[float, ...] = ()
-    # The plausibility figures (sim.plausibility) of the trial that gave `fitness`.
+    # The plausibility figures (sim.twin.plausibility) of the trial that gave `fitness`.
     airborne_fraction: float | None = None
     max_core_height_m: float | None = None
     max_overshoot_deg: float | None = None

@@ -17,7 +17,7 @@ Three parts, each its own tasks (task ids start with the part):
 
 Every evaluation is an isolated trial (`cpg_trials`) on the scale's servo model (`servo`, on the
 scale's table, not its part tables): fitness = straight-line speed. Records carry the
-plausibility figures (sim.plausibility): per evaluation for `learners`, of the best trial of a
+plausibility figures (sim.twin.plausibility): per evaluation for `learners`, of the best trial of a
 learning for `offspring` and of the trial that gave a robot its fitness for `evolution`.
 """
 

@@ -14,7 +14,7 @@ becomes the control point alpha = clip((o + 1) / 2, 0, 1), so the hinge command 
 o clipped to [-1, 1] (the thesis does not say how the output is scaled). A spline cycle lasts
 `gait_period_s` (the thesis gives none; default: the firmware's). Every evaluation is an
 isolated trial (`cpg_trials.run_trial`); fitness = straight-line speed; a failed trial scores 0.
-Each evaluation's record carries the trial's plausibility figures (sim.plausibility).
+Each evaluation's record carries the trial's plausibility figures (sim.twin.plausibility).
 """
 
 from __future__ import annotations

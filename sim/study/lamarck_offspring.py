@@ -19,7 +19,7 @@ offspring then learns once per seeding scheme:
 What an offspring passes on to the next generation (as parent or non-parent) is its 5+5
 learner, so the chain is Lamarckian throughout. Per learning the run records the best-so-far
 speed and the parental retention of the best CPPN so far (`seeding.parental_retention`) after
-every evaluation, and the plausibility figures (sim.plausibility) of its best trial.
+every evaluation, and the plausibility figures (sim.twin.plausibility) of its best trial.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ next 12 s; f = v + 5 s (eq. 3.1). Bodies: genome.variation (Table 3.1); controll
 oscillators carried in the genome (gait_genes). Births count the initial 15. Every world runs
 on the scale's servo model (`servo`).
 Records: one per birth (population mean and max fitness, size, tree-edit diversity every
-`diversity_every` births and at the end) with the plausibility figures (sim.plausibility) of
+`diversity_every` births and at the end) with the plausibility figures (sim.twin.plausibility) of
 the newborn's evaluation: offline its isolated 12 s (after the insertion), online its first
 12 s after the insertion, taken when it matures (None for a robot that broke or had not
 matured by the end).
@@ -33,16 +33,16 @@ import numpy as np
 from genome.genome import Genome
 from genome.tree_distance import tree_edit_distance
 from genome.variation import random_genome, reproduce
-from sim.physics import PhysicsSettings
-from sim.plausibility import Plausibility, PlausibilityMonitor
-from sim.robot import SimRobot
-from sim.stability import SimulationError
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.cpg_trials import plausibility_fields
 from sim.study.gait_genes import GaitGenes, OscillatorGait, with_gait
 from sim.study.tasks import Task, TaskResult
 from sim.study.track import SAMPLE_EVERY_TICKS, Track
-from sim.world import World
+from sim.twin.plausibility import Plausibility, PlausibilityMonitor
+from sim.world.physics import PhysicsSettings
+from sim.world.robot import SimRobot
+from sim.world.scene import World
+from sim.world.stability import SimulationError
 
 SCENARIOS = ("offline-15+15", "offline-15+1", "online", "baseline-selection", "baseline-random")
 KEYS = (

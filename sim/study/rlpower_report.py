@@ -117,7 +117,7 @@ def _design_tests(
 
 
 def _plausibility_section(params: dict[str, Any], results: dict[str, TaskResult]) -> list[str]:
-    """How physical the evaluated gaits were, per algorithm (sim.plausibility)."""
+    """How physical the evaluated gaits were, per algorithm (sim.twin.plausibility)."""
     keys = ("airborne_fraction", "max_core_height_m", "max_overshoot_deg", "slip_fraction")
     rows = []
     for algorithm in params["algorithms"]:
@@ -151,7 +151,7 @@ def _plausibility_section(params: dict[str, Any], results: dict[str, TaskResult]
         "evaluations",
     ]
     return [
-        "## Plausibility of the evaluated gaits (sim.plausibility)",
+        "## Plausibility of the evaluated gaits (sim.twin.plausibility)",
         "",
         markdown_table(header, rows),
         "",
@@ -186,7 +186,7 @@ def write_rlpower_report(
         f"{params['evaluations']} online evaluations of {params['evaluation_s']:g} s "
         f"(RL PoWER settings {params['rlpower']}, direct-brain path, plane world, no reset).",
         "",
-        f"Servo model: `{params['servo']}` (sim.servo_models); gait period "
+        f"Servo model: `{params['servo']}` (sim.world.servo_models); gait period "
         f"{params['gait_period_s']:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
         f"task time ({cpu_s / max(len(results), 1):.0f} s per task).",
         "",

@@ -9,7 +9,7 @@ one robot share a seed across the four algorithms (common random numbers: the sa
 policy and noise stream).
 
 Per evaluation the task records the speed, the best speed so far, the spline size, the step
-size, the plausibility figures (sim.plausibility) and the control-point diversity M_t of the
+size, the plausibility figures (sim.twin.plausibility) and the control-point diversity M_t of the
 ranked policies (eq. 4.6-4.8: population standard deviation of each control point over the k
 ranked policies, averaged over points).
 """
@@ -27,11 +27,11 @@ from firmware.learning.fitness import rlpower_reward
 from firmware.learning.rlpower import VARIANTS, RLPower, RLPowerConfig
 from genome.formats import read_genome
 from genome.zoo import CH4_SUITE
-from sim.physics import PhysicsSettings
-from sim.stability import SimulationError
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.tasks import Task, TaskResult
-from sim.world import World
+from sim.world.physics import PhysicsSettings
+from sim.world.scene import World
+from sim.world.stability import SimulationError
 
 ZOO_SUITE = CH4_SUITE
 KEYS = (

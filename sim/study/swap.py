@@ -15,7 +15,7 @@ all finished, one follow-up task per body i that plays every brain j on it in a 
 (f_ii too, not the learning's number). Trials are deterministic functions of (body, brain,
 settings), so every pairing is played once. Learning, evolution and the matrix use the same
 trials (the study's servo, evaluation_s and settle_s). Every trial record (learning
-evaluations, pairings) carries its plausibility figures (sim.plausibility), a lineage's robot
+evaluations, pairings) carries its plausibility figures (sim.twin.plausibility), a lineage's robot
 records those of the trial that gave the robot its fitness. The report builds F, Delta, D,
 their standard deviations (Table 7.1), the heat maps (Figure 7.5) and tree edit distances
 (Figure 7.6).

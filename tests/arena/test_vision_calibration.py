@@ -14,11 +14,9 @@ from arena.vision.calibration import (
     CalibrationError,
     ReferenceMarker,
     calibrate_camera,
-    calibrate_floor,
-    floor_warnings,
     load_calibration,
-    parse_reference,
 )
+from arena.vision.floor_calibration import calibrate_floor, floor_warnings, parse_reference
 from arena.vision.synthetic import (
     FrameRenderer,
     MarkerPose,

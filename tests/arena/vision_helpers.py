@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from arena.vision.calibration import Calibration, LensModel, ReferenceMarker, calibrate_floor
+from arena.vision.calibration import Calibration, LensModel, ReferenceMarker
+from arena.vision.floor_calibration import calibrate_floor
 from arena.vision.synthetic import FrameRenderer, MarkerPose
 
 REFERENCE_SIZE = 0.10

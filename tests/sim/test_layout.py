@@ -8,7 +8,7 @@ import pytest
 from genome import zoo
 from genome.parts import MG90S, PartType, spec
 from genome.variation import random_genome
-from sim.layout import body_layout, box_inertia
+from sim.body.layout import body_layout, box_inertia
 
 
 @pytest.mark.parametrize("name", ["spider9", "gecko7", "snake5", "listing-child"])

@@ -10,7 +10,7 @@ import pytest
 from arena.vision.synthetic import MarkerPose
 from arena.vision.tracker import ROBOT_MARKER_SIZE
 from hardware.cad.dims import MARKER_PAPER, MARKER_SIDE
-from sim.render import MARKER_BORDER_M, MARKER_SIZE_M
+from sim.media.render import MARKER_BORDER_M, MARKER_SIZE_M
 
 ROOT = Path(__file__).resolve().parents[2]
 # "80 mm white", "80 mm matte paper", "paper square 80 mm": the lid marker's paper square.

@@ -12,8 +12,8 @@ import pytest
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
 from arena.server.app import create_app, service_of
 from arena.server.config import ServerConfig, parse_config
-from sim.life import FERTILE_RADIUS_M, FERTILE_THRESHOLD, MATING_AREA_STARTS, life_light
-from sim.world import ARENA_LEDS
+from sim.life.run import FERTILE_RADIUS_M, FERTILE_THRESHOLD, MATING_AREA_STARTS, life_light
+from sim.world.scene import ARENA_LEDS
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from sim.photocell import SENSOR_HEIGHT_M, PhotocellModel
-from sim.world import ARENA_LEDS
+from sim.world.photocell import SENSOR_HEIGHT_M, PhotocellModel
+from sim.world.scene import ARENA_LEDS
 
 CX = sum(led[0] for led in ARENA_LEDS) / len(ARENA_LEDS)
 CY = sum(led[1] for led in ARENA_LEDS) / len(ARENA_LEDS)

@@ -8,9 +8,9 @@ import pybullet as pb
 import pytest
 
 from genome import zoo
-from sim.plausibility import PlausibilityMonitor
-from sim.robot import SimRobot
-from sim.world import World
+from sim.twin.plausibility import PlausibilityMonitor
+from sim.world.robot import SimRobot
+from sim.world.scene import World
 
 
 def _settled(world: World) -> tuple[SimRobot, PlausibilityMonitor]:

@@ -11,8 +11,8 @@ from arena.vision.detector import MarkerDetector
 from arena.vision.locator import FloorLocator
 from arena.vision.tracker import CORE_HEIGHT
 from genome import zoo
-from sim.render import chase_frame, exact_calibration, overhead_frame
-from sim.world import World
+from sim.media.render import chase_frame, exact_calibration, overhead_frame
+from sim.world.scene import World
 
 
 def test_the_aruco_pipeline_finds_every_robot_where_it_is() -> None:
@@ -57,8 +57,8 @@ def test_visuals_are_checked(visuals: str) -> None:
             world.add_robot(zoo.load("snake5").body, "snake5")
         return
     with World(visuals="none") as world, pytest.raises(ValueError, match="visuals"):
-        from sim.body_builder import build_body
-        from sim.layout import body_layout
+        from sim.body.builder import build_body
+        from sim.body.layout import body_layout
 
         build_body(
             body_layout(zoo.load("snake5").body), world.client, world.settings, visuals="bogus"

@@ -1,4 +1,4 @@
-"""The operator rights a robot that lies on its back (sim.righting)."""
+"""The operator rights a robot that lies on its back (sim.life.righting)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import pybullet as pb
 
 from genome.formats import read_genome
-from sim.righting import Righter, tilt_deg
-from sim.world import World
+from sim.life.righting import Righter, tilt_deg
+from sim.world.scene import World
 
 
 def _run(world: World, righter: Righter, seconds: float) -> None:

@@ -8,10 +8,10 @@ import pytest
 
 from genome import zoo
 from genome.parts import MG90S
-from sim.physics import PhysicsSettings
-from sim.servo_models import MG90SServo, RevolveServo, servo_model
-from sim.servo_test import servo_test
-from sim.world import World
+from sim.world.physics import PhysicsSettings
+from sim.world.scene import World
+from sim.world.servo_models import MG90SServo, RevolveServo, servo_model
+from sim.world.servo_test import servo_test
 
 
 def test_the_mg90s_datasheet_line_at_the_hat_voltage() -> None:

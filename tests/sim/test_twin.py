@@ -9,9 +9,9 @@ import pytest
 
 from firmware.hal.mpu6050 import STANDARD_GRAVITY
 from genome import zoo
-from sim.controllers import FirmwareController
 from sim.scenarios import Driven, add_driven, brain_genome, robot_config
-from sim.world import ARENA_LEDS, World
+from sim.twin.controllers import FirmwareController
+from sim.world.scene import ARENA_LEDS, World
 
 
 def _firmware(world: World, name: str = "spider9", **overrides: object) -> Driven:

@@ -8,7 +8,7 @@ import pytest
 from firmware.config import HardwareConfig, RobotConfig, ServoConfig
 from firmware.hal import pca9685 as pca
 from firmware.hal.servo_calibration import ServoCalibration
-from sim.twin_buses import TwinChips, TwinPi, TwinSMBus
+from sim.twin.buses import TwinChips, TwinPi, TwinSMBus
 
 
 def twin(channels: list[int]) -> tuple[TwinChips, TwinPi, pca.PCA9685]:

@@ -14,11 +14,11 @@ from firmware.hal.mock_chips import MockPCA9685, MockPCF8591
 from firmware.hal.mock_smbus import MockSMBus
 from firmware.hal.pins import PCA9685_ADDRESS
 from genome import zoo
-from sim.physics import PhysicsSettings
-from sim.robot import SimRobot
-from sim.servo_models import IdealServo
-from sim.twin_buses import TwinMPU6050, TwinPCA9685, TwinPCF8591, TwinSMBus
-from sim.world import World
+from sim.twin.buses import TwinMPU6050, TwinPCA9685, TwinPCF8591, TwinSMBus
+from sim.world.physics import PhysicsSettings
+from sim.world.robot import SimRobot
+from sim.world.scene import World
+from sim.world.servo_models import IdealServo
 
 
 def test_the_twin_mpu6050_latches_the_bytes_encode_sample_gives() -> None:

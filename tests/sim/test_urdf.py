@@ -10,9 +10,9 @@ import pybullet as pb
 import pytest
 
 from genome import zoo
-from sim.layout import body_layout
-from sim.urdf import write_urdf
-from sim.world import World
+from sim.body.layout import body_layout
+from sim.body.urdf import write_urdf
+from sim.world.scene import World
 
 FLAGS = pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_SELF_COLLISION
 START = (1.0, 1.0, 0.1)

@@ -10,9 +10,9 @@ from arena.floor_plan import ARENA_SIZE_M
 from genome import zoo
 from genome.variation import random_genome
 from sim.scenarios import add_driven, brain_genome, learning_run, robot_config, run_world
-from sim.stability import SimulationError
 from sim.sweep import OVERSHOOT_LIMIT_DEG, random_policy_run
-from sim.world import World
+from sim.world.scene import World
+from sim.world.stability import SimulationError
 
 
 @pytest.mark.parametrize("name", zoo.names())

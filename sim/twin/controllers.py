@@ -23,11 +23,11 @@ from firmware.learning.base import Learner
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
 from firmware.runtime.loop import Measured, RobotLoop
 from firmware.tracking import WindowMeasurement, walked_path
-from sim.light_model import LightModel
-from sim.physics import PhysicsSettings
-from sim.plausibility import Plausibility, PlausibilityMonitor
-from sim.robot import CoreMotion, SimRobot
-from sim.twin import NO_NOISE, FirmwareTwin, TwinNoise
+from sim.twin.firmware import NO_NOISE, FirmwareTwin, TwinNoise
+from sim.twin.plausibility import Plausibility, PlausibilityMonitor
+from sim.world.light import LightModel
+from sim.world.physics import PhysicsSettings
+from sim.world.robot import CoreMotion, SimRobot
 
 TRACKING_EVERY_TICKS = 2  # 25 fixes per second, about an overhead webcam's rate
 DEFAULT_TRAIL = TrailParams()

@@ -12,10 +12,10 @@ import pybullet as pb
 from numpy.typing import NDArray
 
 from arena.fix import Fix
-from sim.body_builder import BuiltBody
-from sim.physics import PhysicsSettings
-from sim.servo_models import IdealServo, substep_law
-from sim.stability import JOINT_CHECK_EVERY, SimulationError, core_problem, joint_problem
+from sim.body.builder import BuiltBody
+from sim.world.physics import PhysicsSettings
+from sim.world.servo_models import IdealServo, substep_law
+from sim.world.stability import JOINT_CHECK_EVERY, SimulationError, core_problem, joint_problem
 
 FloatArray = NDArray[np.float64]
 Vec3 = tuple[float, float, float]

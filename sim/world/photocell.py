@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.light_model import LightModel, Point, Vec3
+from sim.world.light import LightModel, Point, Vec3
 
 CDS_GAMMA = 0.7
 SENSOR_HEIGHT_M = 0.06  # a core lid's photocell above the floor

@@ -1,6 +1,6 @@
 """A PyBullet multibody from a body layout: compound boxes, catalogue masses and inertia.
 
-One PyBullet link per rigid link of `sim.layout` (the core's is the base): its collision
+One PyBullet link per rigid link of `sim.body.layout` (the core's is the base): its collision
 shape is an array of boxes, its mass and principal inertia are the catalogue's (set with
 `changeDynamics(localInertiaDiagonal=...)`, since PyBullet would otherwise derive them from
 the shapes), and its joint is a revolute joint with the hinge range as limits. Visual
@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
-from sim.layout import COLLISION_SHRINK_M, BodyLayout, FloatArray, RigidLink
-from sim.physics import PhysicsSettings
+from sim.body.layout import COLLISION_SHRINK_M, BodyLayout, FloatArray, RigidLink
+from sim.world.physics import PhysicsSettings
 
 VISUAL_KINDS = ("none", "boxes", "cad")
 SPAWN_CLEARANCE_M = 0.002  # the lowest box starts this far above the floor
@@ -104,7 +104,7 @@ def _collision_shape(link: RigidLink, client: int) -> int:
 def _visual_shape(link: RigidLink, kind: str, client: int, mesh_dir: Path | None) -> int:
     if kind == "none":
         return -1
-    from sim.visuals import mesh_file
+    from sim.media.visuals import mesh_file
 
     types, halves, files, scales, colours, positions, orientations = [], [], [], [], [], [], []
     for box in link.boxes:

@@ -21,14 +21,14 @@ import pybullet as pb
 
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
 from genome.body import Body
-from sim.body_builder import build_body
-from sim.layout import body_layout
-from sim.light_model import NO_LIGHTS, LightModel
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
-from sim.plausibility import PlausibilityMonitor
-from sim.robot import SimRobot
-from sim.servo_models import substep_law
-from sim.visuals import cad_available
+from sim.body.builder import build_body
+from sim.body.layout import body_layout
+from sim.media.visuals import cad_available
+from sim.twin.plausibility import PlausibilityMonitor
+from sim.world.light import NO_LIGHTS, LightModel
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.world.robot import SimRobot
+from sim.world.servo_models import substep_law
 
 WALL_HEIGHT_M = 0.15
 WALL_THICKNESS_M = 0.02
@@ -170,7 +170,7 @@ class World:
         return robot
 
     def plausibility_monitor(self, robot: SimRobot) -> PlausibilityMonitor:
-        """A per-tick plausibility record of one of this world's robots (sim.plausibility)."""
+        """A per-tick plausibility record of one of this world's robots (sim.twin.plausibility)."""
         return PlausibilityMonitor(robot, self.floor, self.settings.lateral_friction**2)
 
     def remove_robot(self, robot: SimRobot) -> None:

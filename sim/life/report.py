@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from genome.body import Body
-from sim.life import FERTILE_RADIUS_M, LifeRun
+from sim.life.run import FERTILE_RADIUS_M, LifeRun
 
 
 def colour_counts(body: Body) -> dict[str, int]:

@@ -6,7 +6,7 @@ import argparse
 import math
 
 from firmware.brains.gait_period import DEFAULT_PERIOD_S
-from sim.servo_models import DEFAULT_SERVO, SERVO_MODELS
+from sim.world.servo_models import DEFAULT_SERVO, SERVO_MODELS
 
 
 def positive_number(text: str) -> float:

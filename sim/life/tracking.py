@@ -26,12 +26,20 @@ import numpy as np
 
 from arena.fix import Fix
 from arena.floor_plan import ARENA_SIZE_M
-from arena.vision.calibration import Calibration, ReferenceMarker, calibrate_floor
+from arena.vision.calibration import Calibration, ReferenceMarker
+from arena.vision.floor_calibration import calibrate_floor
 from arena.vision.sources import Frame
 from arena.vision.tracker import Tracker
-from sim.life_arena import ArenaClient
-from sim.render import Image, Pinhole, marker_image, overhead_camera, overhead_frame, paste_marker
-from sim.world import World
+from sim.life.arena import ArenaClient
+from sim.media.render import (
+    Image,
+    Pinhole,
+    marker_image,
+    overhead_camera,
+    overhead_frame,
+    paste_marker,
+)
+from sim.world.scene import World
 
 GROUND_TRUTH_HZ = 25.0
 CAMERA_HZ = 5.0

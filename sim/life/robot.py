@@ -27,13 +27,13 @@ from firmware.runtime.loop import Measured, RobotLoop
 from firmware.runtime.mating_step import mating_step
 from firmware.runtime.service import tracking_client
 from genome.genome import Genome
-from sim.life_arena import ArenaError
-from sim.life_mating import SimTimeMatingAgent
-from sim.life_tracking import GroundTruthFeed
-from sim.righting import Righter
-from sim.robot import SimRobot
-from sim.twin import FirmwareTwin
-from sim.world import World
+from sim.life.arena import ArenaError
+from sim.life.mating import SimTimeMatingAgent
+from sim.life.righting import Righter
+from sim.life.tracking import GroundTruthFeed
+from sim.twin.firmware import FirmwareTwin
+from sim.world.robot import SimRobot
+from sim.world.scene import World
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,9 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from genome.genome import Genome
-from sim.body_builder import link_inertia, quaternion_of
-from sim.layout import COLLISION_SHRINK_M, BodyLayout, RigidLink, body_layout
-from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
+from sim.body.builder import link_inertia, quaternion_of
+from sim.body.layout import COLLISION_SHRINK_M, BodyLayout, RigidLink, body_layout
+from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
 
 PASSIVE_VELOCITY_LIMIT = 10.0
 

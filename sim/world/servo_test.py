@@ -23,10 +23,10 @@ from dataclasses import asdict, dataclass
 import pybullet as pb
 
 from genome.formats import parse_text
-from sim.physics import PhysicsSettings
-from sim.robot import SimRobot
-from sim.servo_models import MG90SServo
-from sim.world import World
+from sim.world.physics import PhysicsSettings
+from sim.world.robot import SimRobot
+from sim.world.scene import World
+from sim.world.servo_models import MG90SServo
 
 RIG_GENOME = "0 CoreComponent Rig 0\n\t0 ActiveHinge Servo 0\n"
 SETTLE_S = 1.0

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.layout import LinkBox
+from sim.body.layout import LinkBox
 
 
 def cad_available() -> bool:

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 
 import pybullet as pb
 
-from sim.robot import SimRobot
+from sim.world.robot import SimRobot
 
 SLIDING = 0.98  # of mu N: the friction force of a sliding contact (the solver's tolerance)
 

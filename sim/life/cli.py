@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from firmware.config import DEFAULT_WAIT_FOR_MATE_S
-from sim.twin_options import add_twin_options
+from sim.twin.options import add_twin_options
 
 DEFAULT_OUT = Path("life-out")
 
@@ -112,8 +112,8 @@ def register(sub: Any) -> None:
 
 def cmd_life(args: argparse.Namespace) -> int:
     """Run the life cycle; 0 when a child was born, built and moved."""
-    from sim.life import LifeOptions, LifeRun
-    from sim.life_report import learning_plot, summary_json, summary_lines
+    from sim.life.report import learning_plot, summary_json, summary_lines
+    from sim.life.run import LifeOptions, LifeRun
 
     options = LifeOptions(
         out=args.out,

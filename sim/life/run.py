@@ -3,17 +3,17 @@
 1. Production builds the build packs of the spider and the gecko of Listings 5.1 / 5.2; each
    robot's firmware config is its pack's robot.toml (`firmware.config.load_config`), pointed
    at the loopback arena (tracking URL, arena key, mating ports, state files under --out).
-2. The real arena server runs as `python -m arena serve` on loopback (sim.life_arena); the
+2. The real arena server runs as `python -m arena serve` on loopback (sim.life.arena); the
    twin pushes tracking fixes to it (ground truth with --fast, else overhead frames through
-   the arena's ArUco pipeline: sim.life_tracking).
-3. In the thesis habitat (3.0 x 2.2 m, walls, two red LEDs in a corner; sim.photocell for
+   the arena's ArUco pipeline: sim.life.tracking).
+3. In the thesis habitat (3.0 x 2.2 m, walls, two red LEDs in a corner; sim.world.photocell for
    what the hat's photocell reads) each robot runs its firmware unchanged on the twin's buses
    (sim.twin.FirmwareTwin): RL PoWER (Table 5.3 preset) over splines with the fitness
    1 path + 5 displacement + LIFE_LIGHT_WEIGHT * light gain (the demo's [fitness]; production's
    robot.toml keeps the 2016 robot's mean light term) measured by the arena's HTTP API through
    the firmware's TrackingClient; the life machine turns a robot fertile at 85 % light and it
    stands still waiting for a mate (up to `wait_for_mate_s`); the firmware's mating agent
-   (stepped in simulation time: sim.life_mating) does the signed UDP handshake on loopback
+   (stepped in simulation time: sim.life.mating) does the signed UDP handshake on loopback
    and uploads the genome to the arena's mating server.
 4. The mating server makes the child; its build pack comes from GET /api/offspring/<id>/
    build.zip (production, run by the arena); the child is born into the twin with the pack's
@@ -48,17 +48,17 @@ from firmware.learning.rlpower import VARIANTS
 from genome.formats import read_genome
 from genome.formats.canonical_json import parse_json, write_json
 from production.pack import PackOptions, build_pack
-from sim.life_arena import ArenaKeys, ArenaProcess, free_udp_ports
-from sim.life_robot import (
+from sim.life.arena import ArenaKeys, ArenaProcess, free_udp_ports
+from sim.life.robot import (
     TwinRobot,
     distance_to_leds,
     robot_key_for,
 )
-from sim.life_tracking import CameraFeed, GroundTruthFeed
-from sim.photocell import PhotocellModel
-from sim.physics import PhysicsSettings
-from sim.servo_models import DEFAULT_SERVO
-from sim.world import ARENA_LEDS, World
+from sim.life.tracking import CameraFeed, GroundTruthFeed
+from sim.world.photocell import PhotocellModel
+from sim.world.physics import PhysicsSettings
+from sim.world.scene import ARENA_LEDS, World
+from sim.world.servo_models import DEFAULT_SERVO
 
 PARENTS = ("listing-spider", "listing-gecko")
 # Where the parents start (floor m) and which way they face (rad). Both are more than 2 m
@@ -105,7 +105,7 @@ class LifeOptions:
     wait_for_mate_s: float | None = None  # None: a fertile parent waits until the run ends
     reward_memory: float = LIFE_REWARD_MEMORY
     variant: str = "B"  # RL PoWER variant (Table 5.3: B, two tournament parents)
-    servo: str = DEFAULT_SERVO  # the twin's servo model (sim.servo_models)
+    servo: str = DEFAULT_SERVO  # the twin's servo model (sim.world.servo_models)
     gait_period_s: float | None = None  # None: the build pack's robot.toml
 
     @property
@@ -302,7 +302,7 @@ class LifeRun:
         r.tick(world.time, feed)
 
     def _right_fallen(self, t: float) -> None:
-        """The operator rights robots that have lain on their back or side (sim.righting)."""
+        """The operator rights robots that have lain on their back or side (sim.life.righting)."""
         for r in self.robots:
             righting = r.righter.check(t)
             if righting is not None:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
-from sim.robot import SimRobot
+from sim.world.robot import SimRobot
 
 TILT_LIMIT_DEG = 75.0
 DELAY_S = 15.0

@@ -24,8 +24,8 @@ from arena.floor_plan import ARENA_SIZE_M
 from arena.vision.calibration import Calibration, FloorFrame
 from arena.vision.markers import DEFAULT_DICTIONARY, marker_dictionary, marker_modules
 from hardware.cad.dims import MARKER_PAPER, MARKER_SIDE, MM_PER_M
-from sim.robot import SimRobot
-from sim.world import World
+from sim.world.robot import SimRobot
+from sim.world.scene import World
 
 CAMERA_HEIGHT_M = 2.5
 MARKER_SIZE_M = MARKER_SIDE / MM_PER_M  # the printed lid marker (hardware.cad.dims)

@@ -21,10 +21,10 @@ from firmware.config import RobotConfig
 from firmware.learning.base import Learner
 from firmware.runtime.core import RobotCore, TickOutput
 from firmware.runtime.hardware import RobotHardware, build_hardware
-from sim.light_model import LightModel
-from sim.physics import PhysicsSettings
-from sim.robot import CoreMotion, SimRobot
-from sim.twin_buses import TwinChips, TwinPi, TwinSMBus
+from sim.twin.buses import TwinChips, TwinPi, TwinSMBus
+from sim.world.light import LightModel
+from sim.world.physics import PhysicsSettings
+from sim.world.robot import CoreMotion, SimRobot
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ Choices (see sim/README.md): a 0.004 s physics step (between the thesis' ODE 0.0
 RoboGen's 0.005 s; five steps per 50 Hz control tick, the firmware's rate); 50 solver
 iterations (PyBullet's default: with 10-35, random bodies under step policies pushed hinges
 20 degrees through their limits, and for spider9 the extra iterations cost under 20 %);
-lateral friction 1.0 for printed PLA on carpet; the servos' model by name (sim.servo_models:
+lateral friction 1.0 for printed PLA on carpet; the servos' model by name (sim.world.servo_models:
 `mg90s` by default, `revolve`, `ideal`).
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sim.servo_models import DEFAULT_SERVO, ServoModel, servo_model
+from sim.world.servo_models import DEFAULT_SERVO, ServoModel, servo_model
 
 STANDARD_GRAVITY = 9.80665
 
@@ -29,7 +29,7 @@ class PhysicsSettings:
     spinning_friction: float = 0.0
     rolling_friction: float = 0.0
     restitution: float = 0.0
-    servo: str = DEFAULT_SERVO  # the active hinges' servo model (sim.servo_models)
+    servo: str = DEFAULT_SERVO  # the active hinges' servo model (sim.world.servo_models)
     passive_friction_nm: float = 0.002  # a passive hinge's pin
     passive_damping: float = 0.001  # N m s/rad, a passive hinge's joint damping
     self_collision: bool = True  # between links that are not parent and child

@@ -1,0 +1,1 @@
+"""Robot bodies for the twin: layout from the genome, PyBullet builder, URDF."""

@@ -1,0 +1,1 @@
+"""`python -m sim life`: the Triangle of Life end to end in the twin."""

@@ -1,0 +1,1 @@
+"""The firmware in the twin: its buses, FirmwareTwin, the controllers, plausibility."""

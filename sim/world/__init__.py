@@ -1,0 +1,1 @@
+"""The simulated world: physics, the scene (plane or arena), light, servos, robot bodies."""
