@@ -81,7 +81,8 @@ def register(sub: Any) -> None:
         "--light-weight",
         type=_non_negative,
         default=None,
-        help="weight of the light gain in the fitness (default: sim.life.LIFE_LIGHT_WEIGHT, 30)",
+        help="weight of the light gain in the fitness "
+        "(default: sim.life.robot.LIFE_LIGHT_WEIGHT, 30)",
     )
     life.add_argument(
         "--wait-for-mate",
@@ -96,7 +97,7 @@ def register(sub: Any) -> None:
         type=float,
         default=None,
         help="RL PoWER: ranked rewards fade by this factor per evaluation, in (0, 1] "
-        "(default: sim.life.LIFE_REWARD_MEMORY; 1 = the thesis's learner)",
+        "(default: sim.life.robot.LIFE_REWARD_MEMORY; 1 = the thesis's learner)",
     )
     life.add_argument(
         "--variant",

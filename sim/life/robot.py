@@ -3,11 +3,12 @@
 `LifePorts` plugs the firmware's own loop (firmware.runtime.loop.RobotLoop) for the twin:
 windows are tracked by the loopback arena (fixes flushed first, then the firmware's
 TrackingClient), the mating agent steps in simulation time, and what happens becomes the
-run's timeline (through its `Narrator`: sim.life.LifeRun).
+run's timeline (through its `Narrator`: sim.life.run.LifeRun).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +17,13 @@ from typing import Any, Protocol
 import numpy as np
 
 from arena.floor_plan import MATING_AREA
-from firmware.config import RobotConfig
+from firmware.config import (
+    DEFAULT_WAIT_FOR_MATE_S,
+    FitnessConfig,
+    LearnerConfig,
+    PathsConfig,
+    RobotConfig,
+)
 from firmware.credentials import generate_key_file, load_key_file, public_key_from_hex
 from firmware.learning.base import Learner
 from firmware.mating.credentials import CertificateKeeper, credentials_from
@@ -34,6 +41,15 @@ from sim.life.tracking import GroundTruthFeed
 from sim.twin.firmware import FirmwareTwin
 from sim.world.robot import SimRobot
 from sim.world.scene import World
+
+# The demo's light term: the window's light gain (second half minus first half, >= 0). A
+# window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
+# makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
+LIFE_LIGHT_WEIGHT = 30.0
+# RL PoWER's reward memory in the demo (firmware.learning.rlpower; 1 = the thesis's learner):
+# with 0.8 a reward is worth half after 3 evaluations, so a robot stuck at a wall stops being
+# pulled back to the gaits that walked well on open floor (sim/README.md, full lives).
+LIFE_REWARD_MEMORY = 0.8
 
 
 @dataclass(frozen=True)
@@ -74,6 +90,62 @@ def robot_logger(name: str, path: Path) -> logging.Logger:
     logger.setLevel(logging.INFO)
     logger.propagate = False
     return logger
+
+
+def life_config(
+    pack_config: RobotConfig,
+    arena_url: str,
+    arena_public_key: str,
+    genome_path: Path,
+    state_dir: Path,
+    port: int,
+    peers: list[int],
+    seed: int,
+    evaluation_s: float,
+    light_weight: float = LIFE_LIGHT_WEIGHT,
+    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S,
+    reward_memory: float = LIFE_REWARD_MEMORY,
+    variant: str = "B",
+    gait_period_s: float | None = None,
+) -> RobotConfig:
+    """A build pack's robot.toml pointed at the loopback arena and this run's files, with the
+    demo's fitness (light gain) and mate wait (and a gait period other than the pack's)."""
+    mating = dataclasses.replace(
+        pack_config.mating,
+        port=port,
+        peers=tuple(f"127.0.0.1:{p}" for p in peers),
+        genome=genome_path,
+        server_url="",
+        wait_for_mate_s=wait_for_mate_s,
+    )
+    fitness = FitnessConfig(
+        pack_config.fitness.path, pack_config.fitness.displacement, light_weight, "gain"
+    )
+    tracking = dataclasses.replace(pack_config.tracking, url=arena_url, timeout_s=10.0, retries=2)
+    params = dict(pack_config.learner.params)
+    if reward_memory != 1.0:
+        params["reward_memory"] = reward_memory
+    params["variant"] = variant
+    learner = LearnerConfig("rlpower", seed, params)
+    paths = PathsConfig(
+        checkpoint=state_dir / "checkpoint.json",
+        log=state_dir / "firmware.log",
+        heartbeat=state_dir / "heartbeat",
+        key=state_dir / "robot.key",
+    )
+    brain = pack_config.brain
+    if gait_period_s is not None:
+        brain = dataclasses.replace(brain, gait_period_s=gait_period_s)
+    return pack_config.replace(
+        tracking=tracking,
+        mating=mating,
+        fitness=fitness,
+        arena_public_key=arena_public_key,
+        learner=learner,
+        brain=brain,
+        paths=paths,
+        evaluation_time_s=evaluation_s,
+    )
 
 
 class TwinRobot:
@@ -134,7 +206,7 @@ class TwinRobot:
 
 
 class Narrator(Protocol):
-    """The run a robot tells what happens to it (sim.life.LifeRun)."""
+    """The run a robot tells what happens to it (sim.life.run.LifeRun)."""
 
     def event(self, t: float, kind: str, robot: str, detail: str, **data: Any) -> None:
         """A timeline event."""

@@ -24,7 +24,6 @@ does not get a child within its budgets says so and fails.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import time
@@ -37,11 +36,6 @@ import numpy as np
 
 from arena.floor_plan import MATING_AREA
 from firmware.config import (
-    DEFAULT_WAIT_FOR_MATE_S,
-    FitnessConfig,
-    LearnerConfig,
-    PathsConfig,
-    RobotConfig,
     load_config,
 )
 from firmware.learning.rlpower import VARIANTS
@@ -50,8 +44,11 @@ from genome.formats.canonical_json import parse_json, write_json
 from production.pack import PackOptions, build_pack
 from sim.life.arena import ArenaKeys, ArenaProcess, free_udp_ports
 from sim.life.robot import (
+    LIFE_LIGHT_WEIGHT,
+    LIFE_REWARD_MEMORY,
     TwinRobot,
     distance_to_leds,
+    life_config,
     robot_key_for,
 )
 from sim.life.tracking import CameraFeed, GroundTruthFeed
@@ -76,14 +73,6 @@ CHILD_MIN_MOVE_M = 0.03  # the child must get at least this far from where it wa
 # Where the photocell reads the 85 % threshold: the edge of the arena's mating area.
 FERTILE_RADIUS_M = MATING_AREA.radius
 FERTILE_THRESHOLD = 0.85
-# The demo's light term: the window's light gain (second half minus first half, >= 0). A
-# window walking 0.1 m towards the LEDs from 1.5 m gains about 0.02-0.05, so a weight of 30
-# makes that worth about as much as 0.1-0.3 m of extra displacement (sim/README.md).
-LIFE_LIGHT_WEIGHT = 30.0
-# RL PoWER's reward memory in the demo (firmware.learning.rlpower; 1 = the thesis's learner):
-# with 0.8 a reward is worth half after 3 evaluations, so a robot stuck at a wall stops being
-# pulled back to the gaits that walked well on open floor (sim/README.md, full lives).
-LIFE_REWARD_MEMORY = 0.8
 
 
 @dataclass(frozen=True)
@@ -145,62 +134,6 @@ class LifeEvent:
 def life_light() -> PhotocellModel:
     """The robots' photocell in a life run: 85 % at the mating area's edge."""
     return PhotocellModel.for_fertile_radius(ARENA_LEDS, FERTILE_RADIUS_M, FERTILE_THRESHOLD)
-
-
-def life_config(
-    pack_config: RobotConfig,
-    arena_url: str,
-    arena_public_key: str,
-    genome_path: Path,
-    state_dir: Path,
-    port: int,
-    peers: list[int],
-    seed: int,
-    evaluation_s: float,
-    light_weight: float = LIFE_LIGHT_WEIGHT,
-    wait_for_mate_s: float = DEFAULT_WAIT_FOR_MATE_S,
-    reward_memory: float = LIFE_REWARD_MEMORY,
-    variant: str = "B",
-    gait_period_s: float | None = None,
-) -> RobotConfig:
-    """A build pack's robot.toml pointed at the loopback arena and this run's files, with the
-    demo's fitness (light gain) and mate wait (and a gait period other than the pack's)."""
-    mating = dataclasses.replace(
-        pack_config.mating,
-        port=port,
-        peers=tuple(f"127.0.0.1:{p}" for p in peers),
-        genome=genome_path,
-        server_url="",
-        wait_for_mate_s=wait_for_mate_s,
-    )
-    fitness = FitnessConfig(
-        pack_config.fitness.path, pack_config.fitness.displacement, light_weight, "gain"
-    )
-    tracking = dataclasses.replace(pack_config.tracking, url=arena_url, timeout_s=10.0, retries=2)
-    params = dict(pack_config.learner.params)
-    if reward_memory != 1.0:
-        params["reward_memory"] = reward_memory
-    params["variant"] = variant
-    learner = LearnerConfig("rlpower", seed, params)
-    paths = PathsConfig(
-        checkpoint=state_dir / "checkpoint.json",
-        log=state_dir / "firmware.log",
-        heartbeat=state_dir / "heartbeat",
-        key=state_dir / "robot.key",
-    )
-    brain = pack_config.brain
-    if gait_period_s is not None:
-        brain = dataclasses.replace(brain, gait_period_s=gait_period_s)
-    return pack_config.replace(
-        tracking=tracking,
-        mating=mating,
-        fitness=fitness,
-        arena_public_key=arena_public_key,
-        learner=learner,
-        brain=brain,
-        paths=paths,
-        evaluation_time_s=evaluation_s,
-    )
 
 
 class LifeRun:
