@@ -9,6 +9,16 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from hardware.hat.circuit import GND, V3V3, V5, VBAT, VSERVO, Circuit
+from hardware.hat.copper import (
+    BOTTOM,
+    TOP,
+    Keepout,
+    NetRoute,
+    PadShape,
+    Result,
+    Rules,
+    Track,
+)
 from hardware.hat.footprints import (
     Footprint,
     Pad,
@@ -30,19 +40,10 @@ from hardware.hat.placement import (
     SERVO_PITCH,
     SERVO_X0,
 )
-from hardware.hat.router import (
-    BOTTOM,
-    TOP,
-    Keepout,
-    NetRoute,
-    PadShape,
-    Result,
-    Router,
-    Rules,
-    Track,
-)
+from hardware.hat.router import Router
 from hardware.hat.schematic import PROJECT, symbol_uuid
 from hardware.hat.sexpr import SExpr, Sym, dumps
+from hardware.hat.stitching import stitch
 
 BOARD_VERSION = 20241229
 ORIGIN = (100.0, 60.0)
@@ -165,7 +166,7 @@ def route_board(circuit: Circuit, attempts: int = 10) -> tuple[list[PlacedPad], 
     )
     fixed = sum(1 for r in routes if r.net in POWER_ORDER)
     result = router.route(routes, attempts, fixed, seed=ROUTE_SEED)
-    return pads, router.stitch(result, GND, STITCH_PITCH)
+    return pads, stitch(router, result, GND, STITCH_PITCH)
 
 
 def _xy(x: float, y: float) -> list[SExpr]:

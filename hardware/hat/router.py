@@ -11,125 +11,29 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-TOP, BOTTOM = 0, 1
-FOREIGN = -2
-FREE = -1
-MARGIN = 0.012
-SOFT_COST = 40.0
+from hardware.hat.copper import (
+    BOTTOM,
+    FREE,
+    SOFT_COST,
+    TOP,
+    Keepout,
+    NetRoute,
+    PadShape,
+    Result,
+    Rules,
+    Track,
+    Via,
+    segment_distance,
+    shape_distance,
+)
+from hardware.hat.copper_maps import ClearanceMaps
 
 
-@dataclass(frozen=True)
-class PadShape:
-    """Copper of one pad in board coordinates: centre, size, shape, layers, net ('' = none)."""
-
-    net: str
-    x: float
-    y: float
-    w: float
-    h: float
-    shape: str
-    layers: tuple[int, ...]
-    hole: float = 0.0
-
-
-@dataclass(frozen=True)
-class Keepout:
-    """A circle no copper may enter (screw heads, unplated holes)."""
-
-    x: float
-    y: float
-    r: float
-
-
-@dataclass(frozen=True)
-class Track:
-    """A straight track segment."""
-
-    net: str
-    layer: int
-    x1: float
-    y1: float
-    x2: float
-    y2: float
-    width: float
-
-
-@dataclass(frozen=True)
-class Via:
-    """A through via."""
-
-    net: str
-    x: float
-    y: float
-    size: float
-    drill: float
-
-
-@dataclass(frozen=True)
-class NetRoute:
-    """What to route for one net: its name, track width and which pads (indices) it joins."""
-
-    net: str
-    width: float
-    pads: tuple[int, ...]
-    taps: tuple[int, ...] = ()
-    tap_width: float = 0.3
-    pour: bool = False
-
-
-@dataclass(frozen=True)
-class Rules:
-    """Grid pitch and copper rules (mm)."""
-
-    grid: float = 0.25
-    clearance: float = 0.2
-    edge_clearance: float = 0.5
-    via_size: float = 0.6
-    via_drill: float = 0.3
-    via_cost: float = 10.0
-    bottom_cost: float = 1.3
-
-
-@dataclass(frozen=True)
-class Result:
-    """Tracks and vias laid, and the nets that could not be completed."""
-
-    tracks: tuple[Track, ...]
-    vias: tuple[Via, ...]
-    failed: tuple[str, ...]
-    missed: tuple[tuple[str, float, float], ...] = ()
-
-
-def _shape_distance(
-    pad: PadShape, xs: NDArray[np.float64], ys: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    dx, dy = np.abs(xs - pad.x), np.abs(ys - pad.y)
-    if pad.shape == "circle":
-        return np.maximum(np.hypot(dx, dy) - pad.w / 2, 0.0)
-    if pad.shape == "oval":
-        r = min(pad.w, pad.h) / 2
-        ax, ay = max(pad.w / 2 - r, 0.0), max(pad.h / 2 - r, 0.0)
-        return np.maximum(np.hypot(np.maximum(dx - ax, 0), np.maximum(dy - ay, 0)) - r, 0.0)
-    return np.hypot(np.maximum(dx - pad.w / 2, 0), np.maximum(dy - pad.h / 2, 0))
-
-
-def _segment_distance(
-    x1: float, y1: float, x2: float, y2: float, xs: NDArray[np.float64], ys: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    vx, vy = x2 - x1, y2 - y1
-    length2 = vx * vx + vy * vy
-    if length2 == 0:
-        return np.hypot(xs - x1, ys - y1)
-    t = np.clip(((xs - x1) * vx + (ys - y1) * vy) / length2, 0.0, 1.0)
-    return np.hypot(xs - (x1 + t * vx), ys - (y1 + t * vy))
-
-
-class Router:
+class Router(ClearanceMaps):
     """Routes nets between pads on a rectangular two-layer board."""
 
     def __init__(
@@ -157,104 +61,6 @@ class Router:
             if pad.net:
                 self.net_ids.setdefault(pad.net, len(self.net_ids))
 
-    # ---- clearance maps -------------------------------------------------------------------
-    def _radius(self, width: float) -> float:
-        """Keep-out radius around foreign copper for a track of this width (or a via)."""
-        return self.rules.clearance + width / 2 + MARGIN
-
-    def _fresh_maps(self) -> dict[float, NDArray[np.int32]]:
-        maps = {w: np.full((2, self.ny, self.nx), FREE, dtype=np.int32) for w in self.classes}
-        g = self.rules.grid
-        xs = np.arange(self.nx) * g
-        ys = np.arange(self.ny) * g
-        gx, gy = np.meshgrid(xs, ys)
-        edge = np.minimum(np.minimum(gx, self.width - gx), np.minimum(gy, self.height - gy))
-        r = self.corner_r
-        for cx, cy in (
-            (r, r),
-            (self.width - r, r),
-            (r, self.height - r),
-            (self.width - r, self.height - r),
-        ):
-            corner = (np.abs(gx - cx) > 0) & ((gx - cx) * (cx - self.width / 2) > 0)
-            corner &= (gy - cy) * (cy - self.height / 2) > 0
-            edge = np.where(corner, np.minimum(edge, r - np.hypot(gx - cx, gy - cy)), edge)
-        for w, grid in maps.items():
-            bad = edge < self.rules.edge_clearance + w / 2 + MARGIN
-            for k in self.keepouts:
-                bad |= np.hypot(gx - k.x, gy - k.y) < k.r + self._radius(w)
-            grid[:, bad] = FOREIGN
-        for pad in self.pads:
-            self._mark_pad(maps, pad)
-        for t in self.fixed_copper:
-            self._mark_track(maps, t)
-        return maps
-
-    def _window(
-        self, x0: float, y0: float, x1: float, y1: float
-    ) -> tuple[slice, slice, NDArray[np.float64], NDArray[np.float64]]:
-        g = self.rules.grid
-        i0, i1 = max(math.floor(x0 / g), 0), min(math.ceil(x1 / g) + 1, self.nx)
-        j0, j1 = max(math.floor(y0 / g), 0), min(math.ceil(y1 / g) + 1, self.ny)
-        xs, ys = np.meshgrid(np.arange(i0, i1) * g, np.arange(j0, j1) * g)
-        return slice(j0, j1), slice(i0, i1), xs, ys
-
-    def _claim(
-        self,
-        grid: NDArray[np.int32],
-        layer: int,
-        sj: slice,
-        si: slice,
-        hit: NDArray[np.bool_],
-        net: int,
-    ) -> None:
-        view = grid[layer, sj, si]
-        own = (view == FREE) & hit
-        other = hit & (view >= 0) & (view != net)
-        view[own] = net
-        view[other] = FOREIGN
-
-    def _mark_pad(self, maps: dict[float, NDArray[np.int32]], pad: PadShape) -> None:
-        net = self.net_ids.get(pad.net, FOREIGN) if pad.net else FOREIGN
-        reach = max(self.classes) / 2 + self.rules.clearance + 1.0
-        sj, si, xs, ys = self._window(
-            pad.x - pad.w / 2 - reach,
-            pad.y - pad.h / 2 - reach,
-            pad.x + pad.w / 2 + reach,
-            pad.y + pad.h / 2 + reach,
-        )
-        dist = _shape_distance(pad, xs, ys)
-        for w, grid in maps.items():
-            hit = dist < self._radius(w)
-            for layer in pad.layers:
-                if net == FOREIGN:
-                    grid[layer, sj, si][hit] = FOREIGN
-                else:
-                    self._claim(grid, layer, sj, si, hit, net)
-
-    def _mark_track(self, maps: dict[float, NDArray[np.int32]], t: Track) -> None:
-        net = self.net_ids[t.net]
-        reach = max(self.classes) / 2 + self.rules.clearance + t.width / 2 + 0.5
-        sj, si, xs, ys = self._window(
-            min(t.x1, t.x2) - reach,
-            min(t.y1, t.y2) - reach,
-            max(t.x1, t.x2) + reach,
-            max(t.y1, t.y2) + reach,
-        )
-        dist = _segment_distance(t.x1, t.y1, t.x2, t.y2, xs, ys) - t.width / 2
-        for w, grid in maps.items():
-            self._claim(grid, t.layer, sj, si, dist < self._radius(w), net)
-
-    def _mark_via(self, maps: dict[float, NDArray[np.int32]], v: Via) -> None:
-        net = self.net_ids[v.net]
-        reach = max(self.classes) / 2 + self.rules.clearance + v.size / 2 + 0.5
-        sj, si, xs, ys = self._window(v.x - reach, v.y - reach, v.x + reach, v.y + reach)
-        dist = np.hypot(xs - v.x, ys - v.y) - v.size / 2
-        for w, grid in maps.items():
-            for layer in (TOP, BOTTOM):
-                self._claim(grid, layer, sj, si, dist < self._radius(w), net)
-
-    # ---- search ---------------------------------------------------------------------------
     def _access(self, pad: PadShape) -> list[int]:
         """Cells (flat indices) inside the pad's copper where a route may end."""
         g = self.rules.grid
@@ -262,7 +68,7 @@ class Router:
             pad.x - pad.w / 2, pad.y - pad.h / 2, pad.x + pad.w / 2, pad.y + pad.h / 2
         )
         shrunk = PadShape(pad.net, pad.x, pad.y, pad.w - 0.1, pad.h - 0.1, pad.shape, pad.layers)
-        inside = _shape_distance(shrunk, xs, ys) <= 0.0
+        inside = shape_distance(shrunk, xs, ys) <= 0.0
         if pad.shape == "circle":
             inside = np.hypot(xs - pad.x, ys - pad.y) <= pad.w / 2 - 0.05
         cells = []
@@ -471,36 +277,13 @@ class Router:
         rem = np.array(sorted(cells)) % plane
         return np.stack([(rem % self.nx) * self.rules.grid, (rem // self.nx) * self.rules.grid], 1)
 
-    def stitch(self, result: Result, net: str, pitch: float) -> Result:
-        """Add vias of `net` on a grid wherever both layers are clear of other nets' copper.
-
-        The widest track class's keep-out from all copper (this net's too) is used, so both
-        pours surround each via and no via lands on a pad or another via.
-        """
-        maps = self._fresh_maps()
-        for t in result.tracks:
-            self._mark_track(maps, t)
-        for v in result.vias:
-            self._mark_via(maps, v)
-        wide = maps[max(self.classes)]
-        step = max(1, round(pitch / self.rules.grid))
-        added: list[Via] = []
-        for j in range(step // 2, self.ny, step):
-            for i in range(step // 2, self.nx, step):
-                if all(wide[layer, j, i] == FREE for layer in (TOP, BOTTOM)):
-                    g = self.rules.grid
-                    via = Via(net, i * g, j * g, self.rules.via_size, self.rules.via_drill)
-                    self._mark_via(maps, via)
-                    added.append(via)
-        return Result(result.tracks, result.vias + tuple(added), result.failed, result.missed)
-
     def _net_copper(
         self, maps: dict[float, NDArray[np.int32]], tracks: list[Track], vias: list[Via]
     ) -> None:
         for t in tracks:
-            self._mark_track(maps, t)
+            self.mark_track(maps, t)
         for v in vias:
-            self._mark_via(maps, v)
+            self.mark_via(maps, v)
 
     def _blockers(
         self,
@@ -552,7 +335,7 @@ class Router:
                 for t in tracks:
                     on = pts[:, 2] == t.layer
                     if on.any() and np.any(
-                        _segment_distance(t.x1, t.y1, t.x2, t.y2, pts[on, 0], pts[on, 1])
+                        segment_distance(t.x1, t.y1, t.x2, t.y2, pts[on, 0], pts[on, 1])
                         < reach + t.width / 2
                     ):
                         found.add(other)
@@ -582,7 +365,7 @@ class Router:
         removed, the net is routed first and they after it. `attempts` bounds the rounds per
         failing net; `seed` shuffles the order of the ripped nets."""
         rng = np.random.default_rng(seed)
-        static = self._fresh_maps()
+        static = self.fresh_maps()
         protected = {s.net for s in order[:fixed]}
         specs = {s.net: s for s in order}
         rank = {s.net: k for k, s in enumerate(order)}
