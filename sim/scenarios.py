@@ -21,6 +21,7 @@ from firmware.config import BrainConfig, LearnerConfig, RobotConfig, config_for_
 from firmware.runtime.learners import make_brain, make_learner
 from genome.genome import Genome
 from sim.twin.controllers import DirectController, EvaluationRecord, FirmwareController
+from sim.twin.firmware import FirmwareTwin
 from sim.world.physics import DEFAULT_PHYSICS, PhysicsSettings
 from sim.world.robot import SimRobot
 from sim.world.scene import World
@@ -124,9 +125,8 @@ def add_driven(
     if firmware:
         learner = make_learner(config)
         monitor = world.plausibility_monitor(robot) if plausibility else None
-        controller = FirmwareController(
-            robot, config, learner, world.settings, world.light, clock, rng, monitor=monitor
-        )
+        twin = FirmwareTwin(robot, config, learner, world.settings, world.light, clock, rng)
+        controller = FirmwareController(twin, clock, monitor=monitor)
         return Driven(robot, firmware=controller)
     learner = make_learner(config)
     genome_json = (

@@ -14,19 +14,13 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
 from arena.server.trails import FitnessReport, Trail, TrailParams
 from firmware.brains.base import NO_SENSORS, Brain
-from firmware.config import RobotConfig
-from firmware.learning.base import Learner
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
 from firmware.runtime.loop import Measured, RobotLoop
 from firmware.tracking import WindowMeasurement, walked_path
-from sim.twin.firmware import NO_NOISE, FirmwareTwin, TwinNoise
+from sim.twin.firmware import FirmwareTwin
 from sim.twin.plausibility import Plausibility, PlausibilityMonitor
-from sim.world.light import LightModel
-from sim.world.physics import PhysicsSettings
 from sim.world.robot import CoreMotion, SimRobot
 
 TRACKING_EVERY_TICKS = 2  # 25 fixes per second, about an overhead webcam's rate
@@ -159,24 +153,18 @@ class FirmwareController:
 
     def __init__(
         self,
-        robot: SimRobot,
-        config: RobotConfig,
-        learner: Learner | None,
-        settings: PhysicsSettings,
-        light: LightModel,
+        twin: FirmwareTwin,
         clock: Callable[[], float],
-        rng: np.random.Generator,
-        noise: TwinNoise = NO_NOISE,
         trail_params: TrailParams = DEFAULT_TRAIL,
         monitor: PlausibilityMonitor | None = None,
     ) -> None:
-        self.twin = FirmwareTwin(robot, config, learner, settings, light, clock, rng, noise)
-        self.robot = robot
+        self.twin = twin
+        self.robot = robot = twin.robot
         self.trail = Trail(trail_params, clock())
         self.monitor = monitor  # per-window plausibility figures, when given
         self._tracking = _TrailTracking(robot, self.trail)
         self._events = _Records(robot.name, self._tracking, monitor)
-        self.loop = RobotLoop(self.twin.core, self._tracking, self._events)
+        self.loop = RobotLoop(twin.core, self._tracking, self._events)
         self.records = self._events.records
         self._ticks = 0
 
