@@ -2,7 +2,7 @@
 
 `calibrate` changes only the `trim_deg` and `inverted` of the servos it changed, through
 tomlkit, so comments, order and layout stay; the file is replaced atomically with its owner and
-mode kept (runtime.atomic). `why_not_saveable` says before a session starts when the save could
+mode kept (firmware.atomic). `why_not_saveable` says before a session starts when the save could
 not work (a folder the user may not write in, a file owned by someone else) and how to fix it.
 """
 
@@ -17,8 +17,8 @@ from pathlib import Path
 import tomlkit
 from tomlkit.items import AoT, Array, InlineTable, Table
 
+from firmware.atomic import rewrite_text_in_place
 from firmware.config import ConfigError, ServoConfig, parse_config
-from firmware.runtime.atomic import rewrite_text_in_place
 
 TRIM_DECIMALS = 3  # trims are saved to 0.001 degree
 

@@ -17,7 +17,8 @@ from firmware.brains.cpg import CPGEncoding
 from firmware.brains.gait_period import DEFAULT_PERIOD_S
 from firmware.brains.sine import SinePolicy
 from firmware.brains.spline import SplinePolicy
-from firmware.config import BrainConfig, LearnerConfig, RobotConfig, config_for_body
+from firmware.config import BrainConfig, BrainKind, LearnerConfig, RobotConfig, config_for_body
+from firmware.config.fields import Choice, check
 from firmware.runtime.learners import make_brain, make_learner
 from genome.genome import Genome
 from sim.controllers import DirectController, EvaluationRecord, FirmwareController
@@ -75,7 +76,7 @@ def robot_config(
         )
     if brain is None:
         raise ValueError("robot_config: give a brain genome or a learning algorithm")
-    kind = str(brain.get("kind"))
+    kind: BrainKind = check(Choice.of(BrainKind), brain.get("kind"), "brain.kind")
     params = {k: v for k, v in brain.items() if k != "kind"}
     return config_for_body(
         genome.body,

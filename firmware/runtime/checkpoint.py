@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from firmware.atomic import write_text_atomic
 from firmware.config import ConfigError
-from firmware.runtime.atomic import write_text_atomic
 
 CHECKPOINT_VERSION = 1
 

@@ -242,4 +242,4 @@ def test_bad_config_is_an_error_message_not_a_traceback(tmp_path: Path) -> None:
         assert main(["run", "--config", str(bad), "--mock"]) == 2
     finally:
         sys.stderr = sys_stderr
-    assert "hardware.servo_backend: 'nope' is not one of" in err.getvalue()
+    assert "hardware.servo_backend: expected one of pigpio, pca9685, got 'nope'" in err.getvalue()

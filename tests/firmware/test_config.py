@@ -59,11 +59,14 @@ def test_minimal_config_takes_the_thesis_defaults() -> None:
             "hardware.servos[1].channel: 0 is used",
         ),
         (("channel = 1\n", 'channel = "one"\n'), "hardware.servos[1].channel: expected an integer"),
-        (('"pca9685"', '"servoblaster"'), "hardware.servo_backend: 'servoblaster' is not one of"),
-        (("marker_id = 7", "marker_id = -1"), "marker_id: -1 is outside"),
+        (
+            ('"pca9685"', '"servoblaster"'),
+            "hardware.servo_backend: expected one of pigpio, pca9685, got 'servoblaster'",
+        ),
+        (("marker_id = 7", "marker_id = -1"), "marker_id: expected an integer >= 0, got -1"),
         (
             ("trim_deg = 2.5", "trim_deg = 2.5\ntrimm = 1"),
-            "hardware.servos[1].trimm: unknown field",
+            "hardware.servos[1].trimm: unknown key",
         ),
         (("trim_deg = 2.5", "trim_deg = 50.0"), "hardware.servos[1]: servo channel 1: |trim_rad|"),
         (('name = "spider9"\n', ""), "robot.toml: name: missing"),
@@ -174,9 +177,13 @@ def test_light_term_and_mate_wait_round_trip_and_default(tmp_path: Path) -> None
     path = tmp_path / "robot.toml"
     path.write_text(dump_config(changed))
     assert load_config(path) == changed
-    with pytest.raises(ConfigError, match=r"fitness\.light_term: 'peak' is not one of"):
+    with pytest.raises(
+        ConfigError, match=r"fitness\.light_term: expected one of mean, gain, got 'peak'"
+    ):
         parse_config(MINIMAL + '\n[fitness]\nlight_term = "peak"\n', "robot.toml")
-    with pytest.raises(ConfigError, match=r"mating\.wait_for_mate_s: -1\.0 is outside"):
+    with pytest.raises(
+        ConfigError, match=r"mating\.wait_for_mate_s: expected a finite number >= 0, got -1"
+    ):
         parse_config(MINIMAL + "\n[mating]\nwait_for_mate_s = -1\n", "robot.toml")
 
 
@@ -191,7 +198,9 @@ def test_the_gait_period_is_the_brain_s_and_reaches_the_learner(tmp_path: Path) 
     path = tmp_path / "robot.toml"
     path.write_text(dump_config(changed))
     assert load_config(path) == changed
-    with pytest.raises(ConfigError, match=r"brain\.gait_period_s: must be > 0"):
+    with pytest.raises(
+        ConfigError, match=r"brain\.gait_period_s: expected a finite number > 0, got 0"
+    ):
         parse_config(MINIMAL + "\n[brain]\ngait_period_s = 0\n", "robot.toml")
     twice = parse_config(MINIMAL + "\n[learner]\nparams = { period_s = 2.0 }\n", "robot.toml")
     with pytest.raises(ConfigError, match=r"learner\.params\.period_s: the gait period is"):
