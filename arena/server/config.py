@@ -2,52 +2,66 @@
 
 from __future__ import annotations
 
-import math
 import stat
 import tomllib
+import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA, MatingArea
 from arena.server.trails import TrailParams
+from firmware.config.fields import (
+    Boolean,
+    Choice,
+    FilePath,
+    Integer,
+    Number,
+    Table,
+    Text,
+    declare,
+    nested,
+    read,
+)
+from firmware.config.fields import ConfigError as ConfigError
 from firmware.credentials.keys import PUBLIC_KEY_RE
 from firmware.tracking import ARENA_HTTP_PORT
 
 DEFAULT_PORT = ARENA_HTTP_PORT
 LEGACY_PORT_2016 = 7890  # the 2016 robots' port, when the protocol is asked for
 DEFAULT_DATA_DIR = Path("arena-data")
-LEGACY_UNITS = ("metres", "normalised")
-TIME_SOURCES = ("wall", "fixes")
+LegacyUnits = Literal["metres", "normalised"]
+TimeSource = Literal["wall", "fixes"]
+TIME_SOURCES: tuple[TimeSource, ...] = typing.get_args(TimeSource)
 DEFAULT_CERTIFICATE_HOURS = 24.0  # a lab day: a revoked robot's certificate lapses by the next
-
-
-class ConfigError(Exception):
-    """A configuration value is missing, mistyped or out of range; the message names it."""
+MAX_MARKER = 2**31 - 1
+PORT = Integer(0, 65535)
+NOT_NEGATIVE = Number(low=0.0)
+PUBLIC_KEY = Text(pattern=PUBLIC_KEY_RE, expected="64 lower-case hex digits (an Ed25519 key)")
 
 
 @dataclass(frozen=True)
-class RobotConfig:
+class KnownRobot:
     """A robot known in advance: its marker id, name, (optional) Ed25519 public key (64 hex
     digits; the private key stays on the robot), and whether it is a 2016 robot that may use
     the keyless TCP protocol while keys are configured."""
 
-    marker: int
-    name: str | None = None
-    public_key: str | None = None
-    legacy: bool = False
+    marker: int = declare(Integer(0, MAX_MARKER))
+    name: str | None = declare(Text(nonempty=True), None)
+    public_key: str | None = declare(PUBLIC_KEY, None)
+    legacy: bool = declare(Boolean(), False, help="a 2016 robot: keyless TCP while keyed")
 
 
 @dataclass(frozen=True)
 class ArenaGeometry:
     """The floor in metres: x in [0, size_x], y in [0, size_y]; the mating area's disc."""
 
-    size_x: float = ARENA_SIZE_M[0]
-    size_y: float = ARENA_SIZE_M[1]
-    mating_x: float = MATING_AREA.x
-    mating_y: float = MATING_AREA.y
-    mating_radius: float = MATING_AREA.radius
+    size_x: float = declare(Number(low=0.1), ARENA_SIZE_M[0], key="size_x_m")
+    size_y: float = declare(Number(low=0.1), ARENA_SIZE_M[1], key="size_y_m")
+    mating_x: float = declare(NOT_NEGATIVE, MATING_AREA.x, key="mating_x_m")
+    mating_y: float = declare(NOT_NEGATIVE, MATING_AREA.y, key="mating_y_m")
+    mating_radius: float = declare(NOT_NEGATIVE, MATING_AREA.radius, key="mating_radius_m")
 
     @property
     def mating_area(self) -> MatingArea:
@@ -68,22 +82,23 @@ class CameraConfig:
 class ServerConfig:
     """Everything `python -m arena serve` needs; every field has a working default."""
 
-    host: str = "0.0.0.0"
-    port: int = DEFAULT_PORT
-    legacy_port: int | None = None  # the 2016 protocol is off unless arena.toml asks for it
-    data_dir: Path = DEFAULT_DATA_DIR
-    admin_key: str | None = None
-    tracker_key: str | None = None
-    certificate_hours: float = DEFAULT_CERTIFICATE_HOURS
-    robots: tuple[RobotConfig, ...] = ()
-    arena: ArenaGeometry = field(default_factory=ArenaGeometry)
-    trail: TrailParams = field(default_factory=TrailParams)
-    store_fix_hz: float = 5.0
+    host: str = declare(Text(nonempty=True), "0.0.0.0", table="server")
+    port: int = declare(PORT, DEFAULT_PORT, table="server")
+    # The 2016 protocol is off unless arena.toml asks for it ([server] legacy_tcp_port).
+    legacy_port: int | None = None
+    data_dir: Path = declare(FilePath(), DEFAULT_DATA_DIR, table="server")
+    admin_key: str | None = declare(Text(nonempty=True), None, table="auth")
+    tracker_key: str | None = declare(Text(nonempty=True), None, table="auth")
+    certificate_hours: float = declare(Number(low=0.01), DEFAULT_CERTIFICATE_HOURS, table="auth")
+    robots: tuple[KnownRobot, ...] = ()
+    arena: ArenaGeometry = nested(ArenaGeometry)
+    trail: TrailParams = field(default_factory=TrailParams)  # from [tracking]
+    store_fix_hz: float = declare(Number(low=0.01), 5.0, table="tracking")
     flush_interval_s: float = 0.25
-    legacy_units: str = "metres"
-    time_source: str = "wall"
+    legacy_units: LegacyUnits = declare(Choice.of(LegacyUnits), "metres", table="tracking")
+    time_source: TimeSource = declare(Choice.of(TimeSource), "wall", table="tracking")
     camera: CameraConfig | None = None
-    threads: int = 8
+    threads: int = 8  # [server] threads
 
     @property
     def keyed(self) -> bool:
@@ -109,89 +124,7 @@ class ServerConfig:
         )
 
 
-def _table(data: Mapping[str, Any], name: str, where: str) -> Mapping[str, Any]:
-    value = data.get(name, {})
-    if not isinstance(value, dict):
-        raise ConfigError(f"{where}: [{name}] must be a table")
-    return value
-
-
-def _number(table: Mapping[str, Any], key: str, default: float, where: str, low: float) -> float:
-    value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"{where}: {key} must be a number, got {value!r}")
-    if not math.isfinite(value) or value < low:
-        raise ConfigError(f"{where}: {key} must be finite and >= {low}, got {value!r}")
-    return float(value)
-
-
-def _port(table: Mapping[str, Any], key: str, default: int, where: str) -> int:
-    value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 65535:
-        raise ConfigError(f"{where}: {key} must be a port number 0..65535, got {value!r}")
-    return value
-
-
-def _text(table: Mapping[str, Any], key: str, where: str) -> str | None:
-    value = table.get(key)
-    if value is not None and (not isinstance(value, str) or not value):
-        raise ConfigError(f"{where}: {key} must be a non-empty string")
-    return value
-
-
-def _choice(
-    table: Mapping[str, Any], key: str, default: str, choices: tuple[str, ...], where: str
-) -> str:
-    value = table.get(key, default)
-    if value not in choices:
-        raise ConfigError(f"{where}: {key} must be one of {', '.join(choices)}, got {value!r}")
-    return str(value)
-
-
-def _robots(data: Mapping[str, Any], where: str) -> tuple[RobotConfig, ...]:
-    entries = data.get("robots", [])
-    if not isinstance(entries, list):
-        raise ConfigError(f"{where}: robots must be an array of tables ([[robots]])")
-    robots: dict[int, RobotConfig] = {}
-    for i, entry in enumerate(entries):
-        here = f"{where}: robots[{i}]"
-        if not isinstance(entry, dict):
-            raise ConfigError(f"{here} must be a table")
-        marker = entry.get("marker")
-        if isinstance(marker, bool) or not isinstance(marker, int) or not 0 <= marker < 2**31:
-            raise ConfigError(f"{here}: marker must be an integer 0..2^31-1, got {marker!r}")
-        if marker in robots:
-            raise ConfigError(f"{here}: marker {marker} is listed twice")
-        legacy = entry.get("legacy", False)
-        if not isinstance(legacy, bool):
-            raise ConfigError(f"{here}: legacy must be true or false, got {legacy!r}")
-        name, public_key = _text(entry, "name", here), _text(entry, "public_key", here)
-        if public_key is not None and PUBLIC_KEY_RE.fullmatch(public_key) is None:
-            raise ConfigError(
-                f"{here}: public_key must be 64 lower-case hex digits (an Ed25519 key)"
-            )
-        robots[marker] = RobotConfig(marker, name, public_key, legacy)
-    return tuple(robots.values())
-
-
-# Every key arena.toml may hold, per table: anything else is a typo and is refused.
-KNOWN_KEYS: dict[str, tuple[str, ...]] = {
-    "server": ("host", "port", "legacy_tcp_port", "data_dir", "threads"),
-    "auth": ("admin_key", "tracker_key", "certificate_hours"),
-    "arena": ("size_x_m", "size_y_m", "mating_x_m", "mating_y_m", "mating_radius_m"),
-    "tracking": (
-        "smoothing_s",
-        "path_deadband_m",
-        "online_window_s",
-        "store_fix_hz",
-        "legacy_units",
-        "time_source",
-    ),
-    "camera": ("source", "calibration", "marker_height_m"),
-    "robots": ("marker", "name", "public_key", "legacy"),
-}
-
-# Keys of earlier versions, refused with what replaced them.
+# Keys of earlier versions, refused with what replaced them: (table, key) -> message.
 RETIRED_KEYS: dict[tuple[str, str], str] = {
     ("auth", "arena_key"): (
         "robots no longer share an arena key: each robot has its own key pair and the arena "
@@ -204,100 +137,74 @@ RETIRED_KEYS: dict[tuple[str, str], str] = {
 }
 
 
-def _refuse_unknown(data: Mapping[str, Any], where: str) -> None:
-    """Unknown tables and keys, named with the file and the table, as robot.toml does."""
-    for name in data:
-        if name not in KNOWN_KEYS:
-            known = ", ".join(f"[{t}]" for t in KNOWN_KEYS)
-            raise ConfigError(f"{where}: unknown table or key {name!r} (known: {known})")
-    for name, keys in KNOWN_KEYS.items():
-        value = data.get(name)
-        entries = value if isinstance(value, list) else [value] if isinstance(value, dict) else []
-        for i, entry in enumerate(entries):
-            if not isinstance(entry, dict):
-                continue
-            table = f"[{name}]" if isinstance(value, dict) else f"robots[{i}]"
-            for key in entry:
-                if (name, key) in RETIRED_KEYS:
-                    raise ConfigError(f"{where}: {table}: {key}: {RETIRED_KEYS[name, key]}")
-                if key not in keys:
-                    raise ConfigError(
-                        f"{where}: {table}: unknown key {key!r} (known: {', '.join(keys)})"
-                    )
+def _legacy_port(top: Table) -> int | None:
+    """[server] legacy_tcp_port; 0 (the default) keeps the 2016 protocol off."""
+    return top.child("server").value("legacy_tcp_port", PORT, 0) or None
 
 
-def _geometry(arena: Mapping[str, Any], where: str) -> ArenaGeometry:
+def _threads(top: Table) -> int:
+    """[server] threads, a number >= 1 (a float is cut to its whole part, as always)."""
+    return int(top.child("server").value("threads", Number(low=1), ServerConfig.threads))
+
+
+def _robots(top: Table) -> tuple[KnownRobot, ...]:
+    robots: dict[int, KnownRobot] = {}
+    for table in top.children_of("robots"):
+        robot = read(KnownRobot, table)
+        if robot.marker in robots:
+            raise table.fail("marker", f"{robot.marker} is listed twice")
+        robots[robot.marker] = robot
+    return tuple(robots.values())
+
+
+def _geometry(top: Table) -> ArenaGeometry:
     """The floor and the mating area; the disc's centre (the LEDs) must lie on the floor."""
-    default = ArenaGeometry()
-    geometry = ArenaGeometry(
-        size_x=_number(arena, "size_x_m", default.size_x, where, 0.1),
-        size_y=_number(arena, "size_y_m", default.size_y, where, 0.1),
-        mating_x=_number(arena, "mating_x_m", default.mating_x, where, 0.0),
-        mating_y=_number(arena, "mating_y_m", default.mating_y, where, 0.0),
-        mating_radius=_number(arena, "mating_radius_m", default.mating_radius, where, 0.0),
-    )
+    table = top.child("arena")
+    geometry = read(ArenaGeometry, table, check_done=False)
     if geometry.mating_x > geometry.size_x or geometry.mating_y > geometry.size_y:
-        raise ConfigError(
-            f"{where}: the mating area's centre ({geometry.mating_x:g}, {geometry.mating_y:g}) "
-            f"must lie on the floor (0..{geometry.size_x:g}, 0..{geometry.size_y:g})"
+        raise table.fail(
+            None,
+            f"the mating area's centre ({geometry.mating_x:g}, {geometry.mating_y:g}) "
+            f"must lie on the floor (0..{geometry.size_x:g}, 0..{geometry.size_y:g})",
         )
     return geometry
 
 
-def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfig:
-    """A ServerConfig from parsed TOML (where names the file; paths are relative to base)."""
-    _refuse_unknown(data, where)
-    server = _table(data, "server", where)
-    auth = _table(data, "auth", where)
-    arena = _table(data, "arena", where)
-    tracking = _table(data, "tracking", where)
-    camera_table = _table(data, "camera", where)
-    defaults = ServerConfig()
-    legacy = _port(server, "legacy_tcp_port", 0, f"{where}: [server]")
-    data_dir = _text(server, "data_dir", f"{where}: [server]")
-    geometry = _geometry(arena, f"{where}: [arena]")
-    tracking_at = f"{where}: [tracking]"
-    here = tracking_at
+def _trail(top: Table) -> TrailParams:
+    table = top.child("tracking")
     try:
-        trail = TrailParams(
-            smoothing_s=_number(tracking, "smoothing_s", 0.3, here, 0.0),
-            deadband_m=_number(tracking, "path_deadband_m", 0.01, here, 0.0),
-            online_window_s=_number(tracking, "online_window_s", 12.0, here, 0.1),
+        return TrailParams(
+            smoothing_s=table.value("smoothing_s", NOT_NEGATIVE, 0.3),
+            deadband_m=table.value("path_deadband_m", NOT_NEGATIVE, 0.01),
+            online_window_s=table.value("online_window_s", Number(low=0.1), 12.0),
         )
     except ValueError as exc:
-        raise ConfigError(f"{here}: {exc}") from exc
-    camera = None
-    if camera_table:
-        here = f"{where}: [camera]"
-        source = _text(camera_table, "source", here)
-        calibration = _text(camera_table, "calibration", here)
-        if source is None or calibration is None:
-            raise ConfigError(f"{here}: source and calibration are both required")
-        height = camera_table.get("marker_height_m")
-        camera = CameraConfig(
-            source,
-            base / calibration,
-            None if height is None else _number(camera_table, "marker_height_m", 0.0, here, 0.0),
-        )
-    return ServerConfig(
-        host=_text(server, "host", f"{where}: [server]") or defaults.host,
-        port=_port(server, "port", DEFAULT_PORT, f"{where}: [server]"),
-        legacy_port=legacy or None,
-        data_dir=base / data_dir if data_dir else defaults.data_dir,
-        admin_key=_text(auth, "admin_key", f"{where}: [auth]"),
-        tracker_key=_text(auth, "tracker_key", f"{where}: [auth]"),
-        certificate_hours=_number(
-            auth, "certificate_hours", DEFAULT_CERTIFICATE_HOURS, f"{where}: [auth]", 0.01
-        ),
-        robots=_robots(data, where),
-        arena=geometry,
-        trail=trail,
-        store_fix_hz=_number(tracking, "store_fix_hz", 5.0, tracking_at, 0.01),
-        legacy_units=_choice(tracking, "legacy_units", "metres", LEGACY_UNITS, tracking_at),
-        time_source=_choice(tracking, "time_source", "wall", TIME_SOURCES, tracking_at),
-        camera=camera,
-        threads=int(_number(server, "threads", 8, f"{where}: [server]", 1)),
+        raise table.fail(None, str(exc)) from exc
+
+
+def _camera(top: Table) -> CameraConfig | None:
+    table = top.child("camera")
+    if not table.data:
+        return None
+    return CameraConfig(
+        table.value("source", Text(nonempty=True)),
+        table.path("calibration"),
+        table.value("marker_height_m", NOT_NEGATIVE, None),
     )
+
+
+def parse_config(data: Mapping[str, Any], where: str, base: Path) -> ServerConfig:
+    """A ServerConfig from parsed TOML (where names the file; paths are relative to base)."""
+    top = Table(data, where, base=base, retired=RETIRED_KEYS)
+    custom = {
+        "legacy_port": _legacy_port,
+        "robots": _robots,
+        "arena": _geometry,
+        "trail": _trail,
+        "camera": _camera,
+        "threads": _threads,
+    }
+    return read(ServerConfig, top, custom=custom)
 
 
 def load_config(path: Path) -> ServerConfig:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from arena.server.config import RobotConfig, ServerConfig
+from arena.server.config import KnownRobot, ServerConfig
 from firmware.credentials import RobotKey, sign_request
 from firmware.mating.offers import OFFERS_PATH, Offer
 from genome.formats import read_genome
@@ -23,8 +23,8 @@ KEYS = {3: ROBOT3_KEY, 5: ROBOT5_KEY}
 def mating_config(data_dir: Path, **changes: Any) -> ServerConfig:
     """keyed_config with both robots 3 and 5 registered with their public keys."""
     robots = (
-        RobotConfig(3, "spider9", ROBOT3_KEY.public_hex),
-        RobotConfig(5, "gecko", ROBOT5_KEY.public_hex),
+        KnownRobot(3, "spider9", ROBOT3_KEY.public_hex),
+        KnownRobot(5, "gecko", ROBOT5_KEY.public_hex),
     )
     return keyed_config(data_dir, robots=robots, **changes)
 

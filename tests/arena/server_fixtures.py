@@ -11,7 +11,7 @@ from typing import Any
 from flask.testing import FlaskClient
 from werkzeug.test import TestResponse
 
-from arena.server.config import RobotConfig, ServerConfig
+from arena.server.config import KnownRobot, ServerConfig
 from arena.server.service import ArenaService
 from firmware.credentials import RobotKey, sign_request
 
@@ -65,7 +65,7 @@ def keyed_config(data_dir: Path, **changes: Any) -> ServerConfig:
         data_dir=data_dir,
         admin_key="admin-secret",
         tracker_key="tracker-secret",
-        robots=(RobotConfig(3, "spider9", ROBOT3_KEY.public_hex), RobotConfig(5, "gecko")),
+        robots=(KnownRobot(3, "spider9", ROBOT3_KEY.public_hex), KnownRobot(5, "gecko")),
         time_source="fixes",
         flush_interval_s=0.05,
     )

@@ -34,11 +34,11 @@ def test_the_documented_arena_toml_parses(doc: str) -> None:
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("[server]\nprot = 8080\n", "arena.toml: [server]: unknown key 'prot'"),
-        ("[camra]\nsource = '0'\n", "arena.toml: unknown table or key 'camra'"),
-        ("port = 8080\n", "arena.toml: unknown table or key 'port'"),
-        ("[[robots]]\nmarker = 3\nnmae = 'x'\n", "arena.toml: robots[0]: unknown key 'nmae'"),
-        ("[tracking]\ntime_sorce = 'fixes'\n", "[tracking]: unknown key 'time_sorce'"),
+        ("[server]\nprot = 8080\n", "arena.toml: server.prot: unknown key"),
+        ("[camra]\nsource = '0'\n", "arena.toml: camra: unknown key"),
+        ("port = 8080\n", "arena.toml: port: unknown key"),
+        ("[[robots]]\nmarker = 3\nnmae = 'x'\n", "arena.toml: robots[0].nmae: unknown key"),
+        ("[tracking]\ntime_sorce = 'fixes'\n", "tracking.time_sorce: unknown key"),
     ],
 )
 def test_unknown_tables_and_keys_are_refused_by_name(text: str, message: str) -> None:
@@ -49,9 +49,12 @@ def test_unknown_tables_and_keys_are_refused_by_name(text: str, message: str) ->
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("[arena]\nmating_x_m = 3.2\n", "[arena]: the mating area's centre (3.2, 2.06) must lie"),
-        ("[arena]\nsize_y_m = 2.0\n", "[arena]: the mating area's centre (2.84, 2.06) must lie"),
-        ("[arena]\nmating_y_m = -0.1\n", "[arena]: mating_y_m must be finite and >= 0"),
+        ("[arena]\nmating_x_m = 3.2\n", "arena: the mating area's centre (3.2, 2.06) must lie"),
+        ("[arena]\nsize_y_m = 2.0\n", "arena: the mating area's centre (2.84, 2.06) must lie"),
+        (
+            "[arena]\nmating_y_m = -0.1\n",
+            "arena.mating_y_m: expected a finite number >= 0, got -0.1",
+        ),
     ],
 )
 def test_a_mating_area_centred_off_the_floor_is_refused(text: str, message: str) -> None:

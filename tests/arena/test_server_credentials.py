@@ -19,10 +19,16 @@ from tests.arena.server_fixtures import ADMIN, ROBOT3_KEY, keyed_config, robot_p
 @pytest.mark.parametrize(
     ("data", "message"),
     [
-        ({"auth": {"arena_key": "s"}}, r"\[auth\]: arena_key: robots no longer share"),
-        ({"robots": [{"marker": 3, "key": "k3"}]}, r"robots\[0\]: key: robots have their own"),
-        ({"robots": [{"marker": 3, "public_key": "k3"}]}, "public_key must be 64 lower-case hex"),
-        ({"auth": {"certificate_hours": 0}}, "certificate_hours must be finite and >= 0.01"),
+        ({"auth": {"arena_key": "s"}}, r"auth\.arena_key: robots no longer share"),
+        ({"robots": [{"marker": 3, "key": "k3"}]}, r"robots\[0\]\.key: robots have their own"),
+        (
+            {"robots": [{"marker": 3, "public_key": "k3"}]},
+            r"robots\[0\]\.public_key: expected 64 lower-case hex",
+        ),
+        (
+            {"auth": {"certificate_hours": 0}},
+            "auth.certificate_hours: expected a finite number >= 0.01",
+        ),
     ],
 )
 def test_shared_and_malformed_keys_are_refused_by_name(

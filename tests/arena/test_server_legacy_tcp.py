@@ -131,7 +131,7 @@ def test_a_keyed_arena_answers_only_its_legacy_robots(tmp_path: Path) -> None:
     config = parse_config(data, "arena.toml", tmp_path)
     assert config.legacy_markers() == frozenset({4})
     assert ServerConfig().legacy_markers() is None  # no keys: every robot, as in 2016
-    with pytest.raises(ConfigError, match=r"robots\[0\]: legacy must be true or false"):
+    with pytest.raises(ConfigError, match=r"robots\[0\]\.legacy: expected true or false"):
         parse_config({"robots": [{"marker": 4, "legacy": "yes"}]}, "arena.toml", tmp_path)
     tracker = Tracker(replace(config, trail=TrailParams(smoothing_s=0.0, deadband_m=0.0)), None)
     server = LegacyTcpServer(
