@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 
-from arena.server.config import RobotConfig, ServerConfig
+from arena.server.config import KnownRobot, ServerConfig
 from arena.server.runner import ArenaServer
 from firmware.credentials import RobotKey, issue_certificate, sign_request
 from firmware.mating.agent import run_round
@@ -156,7 +156,7 @@ def offer_figures(pairs: int, clients: int) -> None:
             legacy_port=None,
             data_dir=Path(data),
             admin_key="admin",
-            robots=tuple(RobotConfig(m, None, robot_key(m).public_hex) for m in range(2 * pairs)),
+            robots=tuple(KnownRobot(m, None, robot_key(m).public_hex) for m in range(2 * pairs)),
             threads=4,
         )
         server = ArenaServer(config)

@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from arena.server.config import RobotConfig, ServerConfig
+from arena.server.config import KnownRobot, ServerConfig
 from arena.server.runner import ArenaServer
 from firmware.config import (
     MatingConfig,
@@ -90,7 +90,7 @@ def run(seconds: float, flooded: bool, kind: str = "junk") -> dict[str, Any]:
                 port=0,
                 data_dir=tmp / "arena",
                 admin_key="bench-admin",
-                robots=(RobotConfig(3, "flooded", key.public_hex),),
+                robots=(KnownRobot(3, "flooded", key.public_hex),),
             )
         )
         arena.serve_in_thread()

@@ -36,7 +36,7 @@ from typing import Any
 from mating_flood_bench import run as flood_run  # bench/ is sys.path[0] when run
 
 from arena.server.app import MAX_BODY_BYTES
-from arena.server.config import RobotConfig, ServerConfig
+from arena.server.config import KnownRobot, ServerConfig
 from arena.server.runner import ArenaServer
 from firmware.credentials import RobotKey, sign_request
 from firmware.mating.offers import OFFERS_PATH, Offer
@@ -75,7 +75,7 @@ def _server(folder: Path) -> ArenaServer:
         data_dir=folder,
         admin_key=ADMIN,
         tracker_key=TRACKER,
-        robots=tuple(RobotConfig(m, f"r{m}", k.public_hex) for m, k in ROBOTS.items()),
+        robots=tuple(KnownRobot(m, f"r{m}", k.public_hex) for m, k in ROBOTS.items()),
     )
     server = ArenaServer(config)
     for marker in ROBOTS:

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from arena.server.config import RobotConfig
+from arena.server.config import KnownRobot
 from arena.server.runner import ArenaServer
 from firmware.config import MatingConfig, PathsConfig, TrackingConfig, config_for_body, write_config
 from firmware.credentials import generate_key_file
@@ -30,7 +30,7 @@ def events(log: Path) -> list[dict[str, Any]]:
 def test_two_firmware_processes_mate_through_the_arena(tmp_path: Path) -> None:
     robots = (("spider9", 3), ("gecko7", 5))
     keys = {m: generate_key_file(tmp_path / zoo / "robot.key") for zoo, m in robots}  # keygen
-    known = tuple(RobotConfig(m, zoo, keys[m].public_hex) for zoo, m in robots)
+    known = tuple(KnownRobot(m, zoo, keys[m].public_hex) for zoo, m in robots)
     server = ArenaServer(keyed_config(tmp_path / "arena", robots=known))
     server.serve_in_thread()
     ports = free_udp_ports(2)

@@ -1,15 +1,19 @@
-"""Reading request input: JSON bodies, numbers, markers and choices, with errors naming fields."""
+"""Reading request input: JSON bodies, numbers, markers and choices, with errors naming fields.
+
+Numbers, integers and strings are read by the same field kinds as robot.toml and arena.toml
+(firmware.config.fields), so a body's `fixes[2].x` is refused in the same words as a file's.
+"""
 
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping
 from typing import Any
 
 from flask import Request
 
 from arena.server.api.errors import ApiError
+from firmware.config.fields import Integer, Kind, MismatchError, Number, Text
 
 MAX_MARKER = 2**31 - 1
 MAX_COORDINATE_M = 1000.0
@@ -40,37 +44,30 @@ def json_object(request: Request, required: bool = True) -> Mapping[str, Any]:
     return value
 
 
+def _as(kind: Kind, value: object, name: str) -> Any:
+    """`value` read as a declared field kind (firmware.config.fields), or a 400 naming it."""
+    try:
+        return kind.parse(value)
+    except MismatchError as mismatch:
+        raise ApiError(400, f"{name}: {mismatch}") from None
+
+
 def number(value: object, name: str, low: float, high: float) -> float:
     """A finite JSON number within [low, high]."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ApiError(400, f"{name}: must be a number")
-    try:
-        result = float(value)
-    except OverflowError as exc:
-        raise ApiError(400, f"{name}: out of range") from exc
-    if not math.isfinite(result):
-        raise ApiError(400, f"{name}: must be finite")
-    if not low <= result <= high:
-        raise ApiError(400, f"{name}: must be within {low:g}..{high:g}")
+    result: float = _as(Number(low, high), value, name)
     return result
 
 
 def integer(value: object, name: str, low: int, high: int) -> int:
     """A JSON integer within [low, high]."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ApiError(400, f"{name}: must be an integer")
-    if not low <= value <= high:
-        raise ApiError(400, f"{name}: must be within {low}..{high}")
-    return value
+    result: int = _as(Integer(low, high), value, name)
+    return result
 
 
 def text(value: object, name: str, max_length: int) -> str:
     """A non-empty JSON string of at most max_length characters."""
-    if not isinstance(value, str) or not value.strip():
-        raise ApiError(400, f"{name}: must be a non-empty string")
-    if len(value) > max_length:
-        raise ApiError(400, f"{name}: at most {max_length} characters")
-    return value
+    result: str = _as(Text(nonempty=True, max_length=max_length), value, name)
+    return result
 
 
 def query_number(args: Mapping[str, str], name: str, low: float, high: float) -> float | None:
