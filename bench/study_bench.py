@@ -17,7 +17,8 @@ import time
 
 from sim.study.backends import make_backend
 from sim.study.config import ScaleTable
-from sim.study.rlpower_study import make_tasks, parse_params
+from sim.study.rlpower.params import parse_params
+from sim.study.rlpower.run import make_tasks
 from sim.study.tasks import Task
 
 TABLE = {

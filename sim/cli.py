@@ -300,8 +300,8 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def cmd_fidelity(args: argparse.Namespace) -> int:
-    """RL PoWER A in the twin next to Table 4.3 (sim.study.fidelity)."""
-    from sim.study.fidelity import fidelity_lines, fidelity_report
+    """RL PoWER A in the twin next to Table 4.3 (sim.study.rlpower.fidelity)."""
+    from sim.study.rlpower.fidelity import fidelity_lines, fidelity_report
     from sim.study.runner import run_study
     from sim.study.store import stored_results
 
@@ -436,7 +436,7 @@ def build_parser() -> argparse.ArgumentParser:
     fidelity.set_defaults(func=cmd_fidelity)
 
     from sim.study.backends import BACKENDS
-    from sim.study.studies import STUDY_NAMES
+    from sim.study.registry import STUDY_NAMES
 
     study = sub.add_parser("study", help="run a thesis study (config files in sim/study/configs)")
     study.add_argument("name", choices=STUDY_NAMES, help="the study (thesis chapter)")

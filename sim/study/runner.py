@@ -17,8 +17,9 @@ from typing import Any, TextIO
 
 from sim.study.backends import make_backend
 from sim.study.config import config_path, load_scale
+from sim.study.protocol import Study
+from sim.study.registry import study_named
 from sim.study.store import ResultStore
-from sim.study.studies import StudyDefinition, study_definition
 from sim.study.tasks import Task, TaskResult
 
 DEFAULT_OUT = Path("study-out")
@@ -57,13 +58,13 @@ def run_study(
     """Run (or continue) a study at a scale; write the report when every task is done."""
     if progress is None:
         progress = sys.stderr
-    definition = study_definition(study)
+    definition = study_named(study)
     path = config_file if config_file is not None else config_path(study)
     params = definition.parse(load_scale(path, study, scale))
     folder = out if out is not None else DEFAULT_OUT / f"{study}-{scale}"
     database = folder / "results.sqlite"
     label = f"[{study} {scale}]"
-    with ResultStore(database, study, scale, params) as store:
+    with ResultStore(database, study, scale, definition.params_json(params)) as store:
         results: dict[str, TaskResult] = store.results()
         stored_before = set(results)
         new = 0
@@ -127,12 +128,8 @@ def run_study(
     return StudyOutcome(database, report, len(tasks), resumed, new, complete)
 
 
-def _known_tasks(
-    definition: StudyDefinition, params: dict[str, Any], results: dict[str, TaskResult]
-) -> list[Task]:
+def _known_tasks(definition: Study[Any], params: Any, results: dict[str, TaskResult]) -> list[Task]:
     """The study's tasks, plus the follow-up tasks its finished results make possible."""
     tasks = definition.tasks(params)
-    if definition.followup is not None:
-        known = {t.task_id for t in tasks}
-        tasks += [t for t in definition.followup(params, results) if t.task_id not in known]
-    return tasks
+    known = {t.task_id for t in tasks}
+    return tasks + [t for t in definition.followup(params, results) if t.task_id not in known]

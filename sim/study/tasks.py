@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol, TypeVar
+
+from sim.study.config import task_seed
+
+V = TypeVar("V")
 
 
 @dataclass(frozen=True)
@@ -27,10 +31,37 @@ class TaskResult:
     wall_s: float
 
 
-def execute(task: Task) -> TaskResult:
-    """Run a task in this process (the function every backend ships to its workers)."""
-    from sim.study.studies import study_definition
+class RobotRuns(Protocol):
+    """Parameters of a study whose tasks are robot x variant x run."""
 
-    start = time.perf_counter()
-    summary, records = study_definition(task.study).run(task)
-    return TaskResult(task.task_id, summary, records, time.perf_counter() - start)
+    @property
+    def robots(self) -> tuple[str, ...]: ...
+
+    @property
+    def runs(self) -> int: ...
+
+    @property
+    def seed(self) -> int: ...
+
+    def to_json(self) -> dict[str, Any]: ...
+
+
+def robot_run_tasks(
+    study: str,
+    params: RobotRuns,
+    key: str,
+    variants: Sequence[V],
+    task_id: Callable[[str, V, int], str],
+) -> list[Task]:
+    """Every robot x variant x run, run-major (so partial results cover every robot); the
+    variants of one robot and run share a seed (common random numbers). A task's JSON is the
+    study's parameters plus `robot`, `run` and the variant under `key`."""
+    shared = params.to_json()
+    tasks = []
+    for run in range(params.runs):
+        for robot in params.robots:
+            seed = task_seed(params.seed, f"{robot}/run{run}")
+            for variant in variants:
+                task_params = {**shared, "robot": robot, key: variant, "run": run}
+                tasks.append(Task(study, task_id(robot, variant, run), seed, task_params))
+    return tasks

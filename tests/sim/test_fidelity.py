@@ -9,8 +9,8 @@ import pytest
 
 from genome.formats import read_genome
 from sim.cli import main
-from sim.study import thesis_numbers as thesis
-from sim.study.fidelity import fidelity_lines, fidelity_report
+from sim.study.rlpower import thesis_numbers as thesis
+from sim.study.rlpower.fidelity import fidelity_lines, fidelity_report
 from sim.study.tasks import TaskResult
 
 FAMILIES = ["spider9", "spider13", "spider17", "gecko7", "gecko12", "gecko17"]

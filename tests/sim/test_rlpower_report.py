@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim.study.rlpower_report import write_rlpower_report
+from sim.study.rlpower.params import RLPowerParams
+from sim.study.rlpower.report import write_rlpower_report
 from sim.study.tasks import TaskResult
 
 ROBOTS = ["spider9", "gecko7", "snake5", "babyA"]
@@ -40,18 +41,20 @@ def _results() -> dict[str, TaskResult]:
 
 
 def test_the_report_tests_the_design_and_gives_a_verdict(tmp_path: Path) -> None:
-    params = {
-        "robots": ROBOTS,
-        "algorithms": ALGORITHMS,
-        "runs": 3,
-        "evaluations": 4,
-        "evaluation_s": 30.0,
-        "epochs": 2,
-        "correction": "holm",
-        "rlpower": {"initial_size": 3},
-        "servo": "revolve",
-        "gait_period_s": 5.0,
-    }
+    params = RLPowerParams(
+        robots=tuple(ROBOTS),
+        servo="revolve",
+        gait_period_s=5.0,
+        algorithms=tuple(ALGORITHMS),
+        runs=3,
+        evaluations=4,
+        evaluation_s=30.0,
+        settle_s=1.0,
+        seed=0,
+        epochs=2,
+        correction="holm",
+        rlpower={"initial_size": 3},
+    )
     report = write_rlpower_report(params, _results(), tmp_path, "test").read_text()
     assert "Servo model: `revolve`" in report and "gait period 5 s" in report
     # Every block ranks A < B < C < D: Friedman's chi^2 = n (k - 1) = 12 for n = 4, k = 4.

@@ -11,7 +11,7 @@ from firmware.brains.cppn import CPPN
 from genome.formats import read_genome
 from sim.study.config import StudyConfigError, load_scale
 from sim.study.cpg_trials import Trajectory, TrialSettings, cpg_trial
-from sim.study.directed import measure, parse_params, size_group
+from sim.study.directed.run import measure, parse_params, size_group
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
 from sim.study.tasks import TaskResult

@@ -8,10 +8,11 @@ from typing import Any
 import pytest
 
 from sim.study.config import StudyConfigError, load_scale
-from sim.study.lamarck import parse_params
+from sim.study.lamarck.run import parse_params
+from sim.study.registry import execute
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
-from sim.study.tasks import TaskResult, execute
+from sim.study.tasks import TaskResult
 
 TINY = """
 study = "lamarck"
@@ -95,7 +96,7 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
 def test_tasks_repeat_in_another_process(tiny_run: tuple[Path, dict[str, TaskResult]]) -> None:
     folder, results = tiny_run
     params = parse_params(load_scale(folder / "lamarck.toml", "lamarck", "ci"))
-    from sim.study.lamarck import make_tasks
+    from sim.study.lamarck.run import make_tasks
 
     task = next(t for t in make_tasks(params) if t.task_id == "evolution/lamarckian/b11/lineage0")
     again = execute(task)  # in this process; the stored one ran in a pool worker
@@ -209,7 +210,7 @@ def test_bad_config_is_refused_by_name(tmp_path: Path) -> None:
 
 
 def test_the_scale_servo_and_spline_period_reach_every_task(tmp_path: Path) -> None:
-    from sim.study.lamarck import _trial, evolution_settings, make_tasks
+    from sim.study.lamarck.run import _trial, evolution_settings, make_tasks
 
     text = TINY.replace("growth_every = 2", "growth_every = 2\ngait_period_s = 2.5")
     params = parse_params(load_scale(_table(tmp_path, text), "lamarck", "ci"))
@@ -225,7 +226,7 @@ def test_spline_learners_play_the_given_period() -> None:
     from firmware.brains.cppn import CPPN
     from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
     from genome.formats import read_genome
-    from sim.study.lamarck_learners import make_learner, spline_from_cppn
+    from sim.study.lamarck.learners import make_learner, spline_from_cppn
 
     body = read_genome("snake5").body
     es = make_learner("mpo-spl", body, 1, HyperNEATSettings(), 4, period_s=2.5)

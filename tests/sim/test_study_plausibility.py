@@ -15,9 +15,9 @@ import pytest
 
 from sim.study.config import ScaleTable, StudyConfigError, config_path, load_scale
 from sim.study.cpg_trials import PLAUSIBILITY_KEYS
-from sim.study.online_offline import evaluate_isolated, parse_params, run_task
-from sim.study.online_offline_report import write_online_offline_report
-from sim.study.studies import study_definition
+from sim.study.online_offline.report import write_online_offline_report
+from sim.study.online_offline.run import evaluate_isolated, parse_params, run_task
+from sim.study.registry import study_named
 from sim.study.tasks import Task, TaskResult
 
 STUDIES = ("online-offline", "directed", "swap", "lamarck")
@@ -62,7 +62,7 @@ def _tiny(**changes: Any) -> dict[str, Any]:
 
 @pytest.mark.parametrize("study", STUDIES)
 def test_shipped_scales_run_on_revolve_and_a_scale_without_servo_is_refused(study: str) -> None:
-    parse = study_definition(study).parse
+    parse = study_named(study).parse
     path = config_path(study)
     for scale in ("ci", "medium", "paper"):
         table = load_scale(path, study, scale)
@@ -78,7 +78,7 @@ def test_shipped_scales_run_on_revolve_and_a_scale_without_servo_is_refused(stud
 
 def test_an_isolated_evaluation_reports_its_plausibility_on_the_scale_servo() -> None:
     from genome.variation import random_genome
-    from sim.study.gait_genes import GaitGenes, with_gait
+    from sim.study.online_offline.gait_genes import GaitGenes, with_gait
 
     rng = np.random.default_rng(4)
     genome = with_gait(random_genome(rng, name="r1"), GaitGenes(), rng, mutate=False)

@@ -11,8 +11,8 @@ import pytest
 from sim.study.config import StudyConfigError, load_scale
 from sim.study.runner import StudyOutcome, run_study
 from sim.study.store import ResultStore
-from sim.study.swap import parse_params
-from sim.study.swap_matrices import best_own_counts, swap_matrices, valid_sigmas
+from sim.study.swap.matrices import best_own_counts, swap_matrices, valid_sigmas
+from sim.study.swap.run import parse_params
 from sim.study.tasks import TaskResult
 
 TINY = """
@@ -190,7 +190,7 @@ def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
 def test_the_scale_servo_reaches_every_task() -> None:
     from sim.study.config import ScaleTable
     from sim.study.evolution import EvolutionSettings
-    from sim.study.swap import followup_tasks, make_tasks, trial_settings
+    from sim.study.swap.run import followup_tasks, make_tasks, trial_settings
 
     table = ScaleTable(
         "swap",

@@ -24,7 +24,6 @@ their standard deviations (Table 7.1), the heat maps (Figure 7.5) and tree edit 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -321,12 +320,3 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     if phase == "row":
         return evaluate_row(task)
     raise ValueError(f"swap {task.task_id}: unknown phase {phase!r}")
-
-
-def write_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """Tables and figures (see swap_report)."""
-    from sim.study.swap_report import write_swap_report
-
-    return write_swap_report(params, results, out, command)

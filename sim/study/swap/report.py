@@ -15,14 +15,14 @@ from genome.parts import PartType
 from genome.tree_distance import tree_edit_distance
 from sim.study.cpg_trials import servo_summary
 from sim.study.plotting import markdown_table, p_text, save
-from sim.study.swap import genome_from_text, group_robots, matrix_task_id, source_task_ids
-from sim.study.swap_matrices import (
+from sim.study.swap.matrices import (
     FloatArray,
     SwapMatrices,
     best_own_counts,
     swap_matrices,
     valid_sigmas,
 )
+from sim.study.swap.run import genome_from_text, group_robots, matrix_task_id, source_task_ids
 from sim.study.tasks import TaskResult
 
 # Table 7.1: mean standard deviation of Delta ("Fixed Bodies") and D ("Fixed Brains"), 25 robots

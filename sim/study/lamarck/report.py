@@ -6,6 +6,9 @@ from pathlib import Path
 from typing import Any
 
 from sim.study.cpg_trials import servo_summary
+from sim.study.lamarck.report_evolution import evolution_section
+from sim.study.lamarck.report_learners import learners_section
+from sim.study.lamarck.report_offspring import offspring_section
 from sim.study.tasks import TaskResult
 
 
@@ -13,10 +16,6 @@ def write_lamarck_report(
     params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
 ) -> Path:
     """report.md and lamarck_*.png in `out`."""
-    from sim.study.lamarck_report_evolution import evolution_section
-    from sim.study.lamarck_report_learners import learners_section
-    from sim.study.lamarck_report_offspring import offspring_section
-
     out.mkdir(parents=True, exist_ok=True)
     wall = sum(r.wall_s for r in results.values())
     gait = "Gait: the CPGs the learners write have no fixed period"

@@ -23,20 +23,20 @@ learning for `offspring` and of the trial that gave a robot its fitness for `evo
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from firmware.brains.gait_period import DEFAULT_PERIOD_S
 from firmware.learning.hyperneat import HyperNEATSettings
 from firmware.learning.seeding import SCHEMES as SEEDING_SCHEMES
+from genome.formats import read_genome
 from genome.zoo import names as zoo_names
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.cpg_trials import TrialSettings
 from sim.study.evolution import INHERITANCES, EvolutionSettings, evolve
-from sim.study.lamarck_learners import SCHEMES as LEARNER_SCHEMES
-from sim.study.lamarck_learners import learn
-from sim.study.lamarck_offspring import OFFSPRING_SCHEMES, family, run_family
-from sim.study.tasks import Task, TaskResult
+from sim.study.lamarck.learners import SCHEMES as LEARNER_SCHEMES
+from sim.study.lamarck.learners import learn
+from sim.study.lamarck.offspring import OFFSPRING_SCHEMES, family, run_family
+from sim.study.tasks import Task
 
 STUDY = "lamarck"
 PARTS = ("learners", "offspring", "evolution")
@@ -267,8 +267,6 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     p = task.params
     hyperneat = HyperNEATSettings.from_json(p["hyperneat"])
     if p["part"] == "learners":
-        from genome.formats import read_genome
-
         lp = p["learners"]
         body = read_genome(p["robot"]).body
         records = learn(
@@ -318,12 +316,3 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
         }
         return summary, [r.to_json() for r in run.robots()]
     raise ValueError(f"lamarck task {task.task_id}: unknown part {p['part']!r}")
-
-
-def write_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """Tables and figures of every part (see lamarck_report)."""
-    from sim.study.lamarck_report import write_lamarck_report
-
-    return write_lamarck_report(params, results, out, command)

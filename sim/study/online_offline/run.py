@@ -25,7 +25,6 @@ matured by the end).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -39,9 +38,9 @@ from sim.robot import SimRobot
 from sim.stability import SimulationError
 from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.cpg_trials import plausibility_fields
-from sim.study.gait_genes import GaitGenes, OscillatorGait, with_gait
-from sim.study.tasks import Task, TaskResult
-from sim.study.track import SAMPLE_EVERY_TICKS, Track
+from sim.study.online_offline.gait_genes import GaitGenes, OscillatorGait, with_gait
+from sim.study.online_offline.track import SAMPLE_EVERY_TICKS, Track
+from sim.study.tasks import Task
 from sim.world import World
 
 SCENARIOS = ("offline-15+15", "offline-15+1", "online", "baseline-selection", "baseline-random")
@@ -439,12 +438,3 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     if task.params["scenario"] == "online":
         return run_online(task.params, rng)
     return run_offline(task.params, rng)
-
-
-def write_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """Figures 3.1, 3.2 and a table (see online_offline_report)."""
-    from sim.study.online_offline_report import write_online_offline_report
-
-    return write_online_offline_report(params, results, out, command)

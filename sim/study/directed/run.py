@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,7 +43,7 @@ from sim.study.cpg_trials import (
     learn_cpg,
     plausibility_fields,
 )
-from sim.study.tasks import Task, TaskResult
+from sim.study.tasks import Task
 
 # The nine robots of Figure 6.1 by size group (§6.2.3).
 SIZE_GROUPS: dict[str, tuple[str, ...]] = {
@@ -311,12 +310,3 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
         ),
     }
     return summary, records
-
-
-def write_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """Tables and figures (see directed_report)."""
-    from sim.study.directed_report import write_directed_report
-
-    return write_directed_report(params, results, out, command)

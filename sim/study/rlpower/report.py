@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from sim.study import thesis_numbers as thesis
-from sim.study.fidelity import fidelity_lines, fidelity_report
 from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.rlpower import thesis_numbers as thesis
+from sim.study.rlpower.fidelity import fidelity_lines, fidelity_report
+from sim.study.rlpower.params import RLPowerParams
 from sim.study.stats import dunn_test, friedman, kruskal_wallis, mean_sd, paired_signed_ranks
 from sim.study.tasks import TaskResult
 
@@ -18,15 +18,15 @@ SHAPES = (("spider", "spider"), ("gecko", "gecko"), ("snake", "snake"), ("baby",
 
 
 def _curves(
-    params: dict[str, Any], results: dict[str, TaskResult], key: str
+    params: RLPowerParams, results: dict[str, TaskResult], key: str
 ) -> dict[tuple[str, str], np.ndarray]:
     """Mean over runs of a per-evaluation value, per (robot, algorithm); NaN past a blow-up."""
     curves: dict[tuple[str, str], np.ndarray] = {}
-    n = params["evaluations"]
-    for robot in params["robots"]:
-        for algorithm in params["algorithms"]:
+    n = params.evaluations
+    for robot in params.robots:
+        for algorithm in params.algorithms:
             rows = []
-            for run in range(params["runs"]):
+            for run in range(params.runs):
                 result = results[f"{robot}/{algorithm}/run{run}"]
                 row = np.full(n, np.nan)
                 values = [r[key] for r in result.records]
@@ -37,16 +37,16 @@ def _curves(
 
 
 def _grid_figure(
-    params: dict[str, Any],
+    params: RLPowerParams,
     series: dict[tuple[str, str], np.ndarray],
     x: np.ndarray,
     ylabel: str,
     xlabel: str,
     path: Path,
 ) -> None:
-    shapes = [(label, [r for r in params["robots"] if r.startswith(p)]) for label, p in SHAPES]
+    shapes = [(label, [r for r in params.robots if r.startswith(p)]) for label, p in SHAPES]
     shapes = [(label, robots) for label, robots in shapes if robots]
-    algorithms = params["algorithms"]
+    algorithms = params.algorithms
     figure, axes = new_figure(
         len(shapes), len(algorithms), 3.0 * len(algorithms), 2.4 * len(shapes)
     )
@@ -67,27 +67,27 @@ def _grid_figure(
 
 
 def epoch_diversity(
-    params: dict[str, Any], results: dict[str, TaskResult]
+    params: RLPowerParams, results: dict[str, TaskResult]
 ) -> dict[tuple[str, str], np.ndarray]:
     """Mean control-point diversity M per epoch (equal slices of the run), averaged over runs."""
     curves = _curves(params, results, "diversity")
-    slices = np.array_split(np.arange(params["evaluations"]), params["epochs"])
+    slices = np.array_split(np.arange(params.evaluations), params.epochs)
     return {k: np.array([np.nanmean(v[s]) for s in slices]) for k, v in curves.items()}
 
 
 def _design_tests(
-    params: dict[str, Any],
+    params: RLPowerParams,
     results: dict[str, TaskResult],
     best: dict[tuple[str, str], list[float]],
 ) -> list[str]:
     """Friedman over robots and paired signed-rank tests on the common-random-number pairs."""
-    robots, algorithms, runs = params["robots"], params["algorithms"], params["runs"]
+    robots, algorithms, runs = params.robots, params.algorithms, params.runs
     blocks = [[float(np.mean(best[(robot, a)])) for a in algorithms] for robot in robots]
     fried = friedman(blocks)
     # One pair per robot and run: the algorithms of a run share its seed (same initial
     # policy and noise stream).
     paired = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
-    tests = paired_signed_ranks(paired, params["correction"])
+    tests = paired_signed_ranks(paired, params.correction)
     lines = [
         "## Tests that respect the design",
         "",
@@ -96,7 +96,7 @@ def _design_tests(
         f"{len(robots)} robots (each robot's mean best speed per algorithm): "
         f"chi-square = {fried.statistic:.2f}, p = {p_text(fried.p_value)}. Wilcoxon's "
         f"signed-rank test on the {len(robots) * runs} (robot, run) pairs, "
-        f"{params['correction']}-corrected, and the median of the differences (cm/s):",
+        f"{params.correction}-corrected, and the median of the differences (cm/s):",
         "",
     ]
     rows = []
@@ -116,11 +116,11 @@ def _design_tests(
     return lines
 
 
-def _plausibility_section(params: dict[str, Any], results: dict[str, TaskResult]) -> list[str]:
+def _plausibility_section(params: RLPowerParams, results: dict[str, TaskResult]) -> list[str]:
     """How physical the evaluated gaits were, per algorithm (sim.plausibility)."""
     keys = ("airborne_fraction", "max_core_height_m", "max_overshoot_deg", "slip_fraction")
     rows = []
-    for algorithm in params["algorithms"]:
+    for algorithm in params.algorithms:
         records = [
             record
             for task_id, result in results.items()
@@ -159,11 +159,11 @@ def _plausibility_section(params: dict[str, Any], results: dict[str, TaskResult]
 
 
 def write_rlpower_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+    params: RLPowerParams, results: dict[str, TaskResult], out: Path, command: str
 ) -> Path:
     """report.md, rlpower_fig4_2.png and rlpower_fig4_3.png in `out`."""
     out.mkdir(parents=True, exist_ok=True)
-    robots, algorithms, runs = params["robots"], params["algorithms"], params["runs"]
+    robots, algorithms, runs = params.robots, params.algorithms, params.runs
     best: dict[tuple[str, str], list[float]] = {}
     reach: dict[tuple[str, str], list[float]] = {}
     broken = []
@@ -183,11 +183,11 @@ def write_rlpower_report(
         f"Made by `{command}`." if command else "",
         "",
         f"{len(robots)} robots x {len(algorithms)} algorithms x {runs} runs x "
-        f"{params['evaluations']} online evaluations of {params['evaluation_s']:g} s "
-        f"(RL PoWER settings {params['rlpower']}, direct-brain path, plane world, no reset).",
+        f"{params.evaluations} online evaluations of {params.evaluation_s:g} s "
+        f"(RL PoWER settings {params.rlpower}, direct-brain path, plane world, no reset).",
         "",
-        f"Servo model: `{params['servo']}` (sim.servo_models); gait period "
-        f"{params['gait_period_s']:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
+        f"Servo model: `{params.servo}` (sim.servo_models); gait period "
+        f"{params.gait_period_s:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
         f"task time ({cpu_s / max(len(results), 1):.0f} s per task).",
         "",
         "## Mean best speed (cm/s) and standard deviation (Table 4.3)",
@@ -236,13 +236,13 @@ def write_rlpower_report(
     groups = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
     if len(algorithms) > 1:
         kw = kruskal_wallis(groups)
-        dunn = dunn_test(groups, params["correction"])
+        dunn = dunn_test(groups, params.correction)
         lines += [
             "## Kruskal-Wallis and Dunn's test (Table 4.6)",
             "",
             f"Best speeds of all runs of all robots per algorithm ({len(robots) * runs} each): "
             f"Kruskal-Wallis H = {kw.statistic:.2f}, p = {p_text(kw.p_value)} "
-            f"(thesis: p = {p_text(thesis.KRUSKAL_P)}). Dunn's test, {params['correction']}-"
+            f"(thesis: p = {p_text(thesis.KRUSKAL_P)}). Dunn's test, {params.correction}-"
             "corrected p values (thesis values in brackets):",
             "",
         ]
@@ -263,9 +263,9 @@ def write_rlpower_report(
         lines += _design_tests(params, results, best)
     lines += _plausibility_section(params, results)
     if "A" in algorithms and all(r in thesis.TABLE_4_3 for r in robots):
-        report = fidelity_report(robots, results, params["evaluations"])
+        report = fidelity_report(robots, results, params.evaluations)
         lines += ["## The twin's algorithm A next to Table 4.3 (`sim fidelity`)", "", "```"]
-        lines += fidelity_lines(report, params["servo"], params["gait_period_s"])
+        lines += fidelity_lines(report, params.servo, params.gait_period_s)
         lines += ["```", ""]
 
     lines += ["## Evaluations until the maximum speed was reached (Table 4.5)", ""]
@@ -283,7 +283,7 @@ def write_rlpower_report(
     )
     lines += [markdown_table(["robot", *algorithms], rows), ""]
 
-    x = np.arange(1, params["evaluations"] + 1)
+    x = np.arange(1, params.evaluations + 1)
     _grid_figure(
         params,
         _curves(params, results, "best_cm_s"),
@@ -295,7 +295,7 @@ def write_rlpower_report(
     _grid_figure(
         params,
         epoch_diversity(params, results),
-        np.arange(1, params["epochs"] + 1),
+        np.arange(1, params.epochs + 1),
         "diversity M",
         "epoch",
         out / "rlpower_fig4_3.png",
@@ -305,7 +305,7 @@ def write_rlpower_report(
         "",
         "![Figure 4.2](rlpower_fig4_2.png)",
         "",
-        f"## Control-point diversity per epoch (Figure 4.3; {params['epochs']} equal epochs)",
+        f"## Control-point diversity per epoch (Figure 4.3; {params.epochs} equal epochs)",
         "",
         "![Figure 4.3](rlpower_fig4_3.png)",
         "",

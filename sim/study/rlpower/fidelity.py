@@ -16,13 +16,13 @@ between its robots' part counts and their speeds; the finding holds where most s
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
 from scipy import stats
 
 from genome.formats import read_genome
-from sim.study import thesis_numbers as thesis
+from sim.study.rlpower import thesis_numbers as thesis
 from sim.study.tasks import TaskResult
 
 ALGORITHM = "A"
@@ -117,7 +117,7 @@ def _rho(parts: list[int], speeds: list[float]) -> float:
 
 
 def fidelity_report(
-    robots: list[str], results: Mapping[str, TaskResult], evaluations: int
+    robots: Sequence[str], results: Mapping[str, TaskResult], evaluations: int
 ) -> FidelityReport:
     """The comparison from an rlpower study's results (its algorithm-A tasks)."""
     rows = []

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from sim.study.cpg_trials import servo_summary
-from sim.study.directed import SIZE_GROUPS, target_label, task_id
+from sim.study.directed.run import SIZE_GROUPS, target_label, task_id
 from sim.study.plotting import markdown_table, new_figure, p_text, save
 from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult

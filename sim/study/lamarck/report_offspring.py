@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from sim.study import lamarck_numbers as thesis
-from sim.study.lamarck_figures import CM, figure, linear_fit, p_cell, scatter_with_fit
+from sim.study.lamarck import thesis_numbers as thesis
+from sim.study.lamarck.figures import CM, figure, linear_fit, p_cell, scatter_with_fit
 from sim.study.plotting import markdown_table, save
 from sim.study.stats import dunn_test, kruskal_wallis, spearman
 from sim.study.tasks import TaskResult

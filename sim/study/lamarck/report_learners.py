@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from sim.study import lamarck_numbers as thesis
-from sim.study.lamarck_figures import CM, figure, p_cell
-from sim.study.lamarck_learners import SCHEME_LABELS
+from sim.study.lamarck import thesis_numbers as thesis
+from sim.study.lamarck.figures import CM, figure, p_cell
+from sim.study.lamarck.learners import SCHEME_LABELS
 from sim.study.plotting import markdown_table, save
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult

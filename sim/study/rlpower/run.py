@@ -17,71 +17,19 @@ ranked policies, averaged over points).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from firmware.brains.spline import SplineBrain, SplinePolicy
 from firmware.learning.fitness import rlpower_reward
-from firmware.learning.rlpower import VARIANTS, RLPower, RLPowerConfig
+from firmware.learning.rlpower import RLPower
 from genome.formats import read_genome
-from genome.zoo import CH4_SUITE
 from sim.physics import PhysicsSettings
 from sim.stability import SimulationError
-from sim.study.config import ScaleTable, StudyConfigError, task_seed
-from sim.study.tasks import Task, TaskResult
+from sim.study.rlpower.params import RLPowerParams
+from sim.study.tasks import Task, robot_run_tasks
 from sim.world import World
-
-ZOO_SUITE = CH4_SUITE
-KEYS = (
-    "robots",
-    "gait_period_s",
-    "algorithms",
-    "runs",
-    "evaluations",
-    "evaluation_s",
-    "settle_s",
-    "seed",
-    "epochs",
-    "correction",
-    "rlpower",
-)
-FIXED_RLPOWER = ("variant", "max_evaluations", "period_s")
-
-
-def parse_params(table: ScaleTable) -> dict[str, Any]:
-    """Checked parameters of one scale."""
-    table.check_keys(KEYS)
-    overrides = table.get("rlpower", dict, {"initial_size": 2})
-    for key in FIXED_RLPOWER:
-        if key in overrides:
-            where = f"{table.where}.rlpower.{key}"
-            if key == "period_s":
-                raise StudyConfigError(f"{where}: the gait period is the scale's gait_period_s")
-            raise StudyConfigError(f"{where}: set by the study, not the file")
-    evaluations = table.count("evaluations")
-    try:
-        RLPowerConfig.from_json({**overrides, "max_evaluations": evaluations})
-    except ValueError as error:
-        raise StudyConfigError(f"{table.where}.rlpower: {error}") from None
-    params: dict[str, Any] = {
-        "robots": list(table.strings("robots", ZOO_SUITE)),
-        "servo": table.servo(),
-        "gait_period_s": table.positive("gait_period_s"),
-        "algorithms": list(table.strings("algorithms", VARIANTS)),
-        "runs": table.count("runs"),
-        "evaluations": evaluations,
-        "evaluation_s": table.positive("evaluation_s"),
-        "settle_s": float(table.get("settle_s", (int, float), 1.0)),
-        "seed": int(table.get("seed", int)),
-        "epochs": table.count("epochs", 10),
-        "correction": str(table.get("correction", str, "bonferroni")),
-        "rlpower": dict(overrides),
-    }
-    if params["correction"] not in ("bonferroni", "holm", "none"):
-        raise StudyConfigError(f"{table.where}.correction: bonferroni, holm or none")
-    return params
 
 
 def task_id(robot: str, algorithm: str, run: int) -> str:
@@ -89,16 +37,9 @@ def task_id(robot: str, algorithm: str, run: int) -> str:
     return f"{robot}/{algorithm}/run{run}"
 
 
-def make_tasks(params: dict[str, Any]) -> list[Task]:
-    """Every robot x algorithm x run (run-major, so partial results cover every robot)."""
-    tasks = []
-    for run in range(params["runs"]):
-        for robot in params["robots"]:
-            seed = task_seed(params["seed"], f"{robot}/run{run}")
-            for algorithm in params["algorithms"]:
-                task_params = {**params, "robot": robot, "algorithm": algorithm, "run": run}
-                tasks.append(Task("rlpower", task_id(robot, algorithm, run), seed, task_params))
-    return tasks
+def make_tasks(params: RLPowerParams) -> list[Task]:
+    """Every robot x algorithm x run (the four algorithms of a robot and run share a seed)."""
+    return robot_run_tasks("rlpower", params, "algorithm", params.algorithms, task_id)
 
 
 def control_point_diversity(learner: RLPower) -> float:
@@ -112,33 +53,26 @@ def control_point_diversity(learner: RLPower) -> float:
 
 def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """One online learning run; (summary, per-evaluation records)."""
-    p = task.params
-    genome = read_genome(p["robot"])
+    p = RLPowerParams.from_json(task.params)
+    name, algorithm = str(task.params["robot"]), str(task.params["algorithm"])
+    genome = read_genome(name)
     hinges = len(genome.body.active_hinges())
-    config = RLPowerConfig.from_json(
-        {
-            **p["rlpower"],
-            "variant": p["algorithm"],
-            "max_evaluations": p["evaluations"],
-            "period_s": p["gait_period_s"],
-        }
-    )
-    learner = RLPower(hinges, task.seed, config)
-    settings = PhysicsSettings(servo=p["servo"])
+    learner = RLPower(hinges, task.seed, p.learner_config(algorithm))
+    settings = PhysicsSettings(servo=p.servo)
     period = settings.control_period_s
-    ticks = round(p["evaluation_s"] * settings.control_hz)
+    ticks = round(p.evaluation_s * settings.control_hz)
     duration = ticks * period
     records: list[dict[str, Any]] = []
     best = 0.0
     error = None
     with World(settings=settings) as world:
-        robot = world.add_robot(genome.body, p["robot"])
+        robot = world.add_robot(genome.body, name)
         monitor = world.plausibility_monitor(robot)
         try:
-            for _ in range(round(p["settle_s"] * settings.control_hz)):
+            for _ in range(round(p.settle_s * settings.control_hz)):
                 robot.set_targets([0.0] * hinges)
                 world.step()
-            for index in range(1, p["evaluations"] + 1):
+            for index in range(1, p.evaluations + 1):
                 brain = SplineBrain(SplinePolicy.from_json(learner.ask()))
                 start, _ = robot.core_frame()
                 monitor.take()  # from here: this evaluation's figures
@@ -168,21 +102,12 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
             error = str(failure)
     reached = next((r["evaluation"] for r in records if r["best_cm_s"] >= best), 0)
     summary = {
-        "robot": p["robot"],
-        "algorithm": p["algorithm"],
-        "run": p["run"],
+        "robot": name,
+        "algorithm": algorithm,
+        "run": task.params["run"],
         "evaluations": len(records),
         "best_cm_s": best,
         "evaluations_to_max": reached,
         "error": error,
     }
     return summary, records
-
-
-def write_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """Tables and figures (see rlpower_report)."""
-    from sim.study.rlpower_report import write_rlpower_report
-
-    return write_rlpower_report(params, results, out, command)

@@ -1,0 +1,17 @@
+"""Study `lamarck` (thesis ch. 8-10: lifetime learning and its inheritance)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sim.study.lamarck.report import write_lamarck_report
+from sim.study.lamarck.run import make_tasks, parse_params, run_task
+from sim.study.protocol import StudyDefinition
+
+STUDY: StudyDefinition[dict[str, Any]] = StudyDefinition(
+    "lamarck",
+    parse=parse_params,
+    tasks=make_tasks,
+    run=run_task,
+    report=write_lamarck_report,
+)
