@@ -11,7 +11,8 @@ from firmware.brains.cppn import CPPN
 from genome.formats import read_genome
 from sim.study.config import StudyConfigError, load_scale
 from sim.study.cpg_trials import Trajectory, TrialSettings, cpg_trial
-from sim.study.directed.run import measure, parse_params, size_group
+from sim.study.directed.params import parse_params, size_group
+from sim.study.directed.run import measure
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
 from sim.study.tasks import TaskResult
@@ -49,7 +50,7 @@ def _config(tmp_path: Path, text: str = TINY) -> Path:
 
 def _results(folder: Path, config: Path) -> dict[str, TaskResult]:
     params = parse_params(load_scale(config, "directed", "ci"))
-    with ResultStore(folder / "results.sqlite", "directed", "ci", params) as store:
+    with ResultStore(folder / "results.sqlite", "directed", "ci", params.to_json()) as store:
         return store.results()
 
 

@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 from sim.cli import main
-from sim.study.config import StudyConfigError, load_scale, task_seed
+from sim.study.config import StudyConfigError, config_path, load_scale, task_seed
+from sim.study.registry import STUDY_NAMES, study_named
+from sim.study.rlpower.params import parse_params as parse_rlpower
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
 from sim.study.tasks import TaskResult
@@ -75,10 +77,11 @@ def _numbers(results: dict[str, TaskResult]) -> dict[str, tuple[object, object]]
 
 
 def _stored(folder: Path, study: str, params_from: Path) -> dict[str, TaskResult]:
-    from sim.study.registry import study_named
-
-    params = study_named(study).parse(load_scale(params_from, study, "ci"))
-    with ResultStore(folder / "results.sqlite", study, "ci", params) as store:
+    definition = study_named(study)
+    params = definition.parse(load_scale(params_from, study, "ci"))
+    with ResultStore(
+        folder / "results.sqlite", study, "ci", definition.params_json(params)
+    ) as store:
         return store.results()
 
 
@@ -182,15 +185,12 @@ def test_a_results_folder_refuses_another_config(tmp_path: Path) -> None:
 
 
 def test_shipped_configs_parse_at_every_scale() -> None:
-    from sim.study.config import config_path
-    from sim.study.registry import STUDY_NAMES, study_named
-
     for name in STUDY_NAMES:
         for scale in ("ci", "medium", "paper"):
             params = study_named(name).parse(load_scale(config_path(name), name, scale))
             assert study_named(name).tasks(params)
-    paper = study_named("rlpower").parse(load_scale(config_path("rlpower"), "rlpower", "paper"))
-    assert len(paper["robots"]) == 12 and paper["runs"] == 10 and paper["evaluations"] == 1000
+    paper = parse_rlpower(load_scale(config_path("rlpower"), "rlpower", "paper"))
+    assert len(paper.robots) == 12 and paper.runs == 10 and paper.evaluations == 1000
     assert task_seed(1, "a") != task_seed(1, "b") and task_seed(1, "a") == task_seed(1, "a")
 
 

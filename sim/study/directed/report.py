@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from sim.study.cpg_trials import servo_summary
-from sim.study.directed.run import SIZE_GROUPS, target_label, task_id
+from sim.study.directed.params import SIZE_GROUPS, DirectedParams, target_label, task_id
 from sim.study.plotting import markdown_table, new_figure, p_text, save
 from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
@@ -52,15 +52,15 @@ def _number(value: Any) -> float:
 
 
 def _summaries(
-    params: dict[str, Any], results: dict[str, TaskResult]
+    params: DirectedParams, results: dict[str, TaskResult]
 ) -> dict[tuple[str, float], list[dict[str, Any]]]:
     """The run summaries of each (robot, target)."""
     return {
         (robot, target): [
-            results[task_id(robot, target, run)].summary for run in range(params["runs"])
+            results[task_id(robot, target, run)].summary for run in range(params.runs)
         ]
-        for robot in params["robots"]
-        for target in params["targets_deg"]
+        for robot in params.robots
+        for target in params.targets_deg
     }
 
 
@@ -70,11 +70,11 @@ def _best(summary: dict[str, Any], key: str) -> float:
 
 
 def _curve(
-    params: dict[str, Any], results: dict[str, TaskResult], robot: str, target: float, key: str
+    params: DirectedParams, results: dict[str, TaskResult], robot: str, target: float, key: str
 ) -> np.ndarray:
     """Mean over runs of a per-generation value (NaN where no run has one)."""
-    table = np.full((params["runs"], params["generations"]), np.nan)
-    for run in range(params["runs"]):
+    table = np.full((params.runs, params.generations), np.nan)
+    for run in range(params.runs):
         for record in results[task_id(robot, target, run)].records:
             table[run, record["generation"]] = _number(record.get(key))
     with np.errstate(all="ignore"):
@@ -104,13 +104,13 @@ def _colours(targets: Sequence[float]) -> dict[float, Any]:
 
 
 def _robot_grid(
-    params: dict[str, Any],
+    params: DirectedParams,
     draw: Callable[[Any, str], None],
     path: Path,
     size: tuple[float, float],
 ) -> None:
     """One panel per robot (`draw(ax, robot)`), empty grid cells hidden."""
-    robots = params["robots"]
+    robots = params.robots
     groups, shapes, where = _layout(robots)
     width, height = size[0] * len(shapes), size[1] * len(groups)
     figure, axes = new_figure(len(groups), len(shapes), width, height)
@@ -130,13 +130,13 @@ def _robot_grid(
 
 
 def _curves_figure(
-    params: dict[str, Any], results: dict[str, TaskResult], key: str, ylabel: str, path: Path
+    params: DirectedParams, results: dict[str, TaskResult], key: str, ylabel: str, path: Path
 ) -> None:
-    colours = _colours(params["targets_deg"])
-    x = np.arange(params["generations"])
+    colours = _colours(params.targets_deg)
+    x = np.arange(params.generations)
 
     def draw(ax: Any, robot: str) -> None:
-        for target in params["targets_deg"]:
+        for target in params.targets_deg:
             y = _curve(params, results, robot, target, key)
             ax.plot(x, y, color=colours[target], label=f"{target_label(target)}°")
         ax.set_xlabel("generation")
@@ -147,9 +147,9 @@ def _curves_figure(
 
 
 def _trajectory_figure(
-    params: dict[str, Any], summaries: dict[tuple[str, float], list[dict[str, Any]]], path: Path
+    params: DirectedParams, summaries: dict[tuple[str, float], list[dict[str, Any]]], path: Path
 ) -> None:
-    colours = _colours(params["targets_deg"])
+    colours = _colours(params.targets_deg)
     points = [(0.0, 0.0)]
     for runs in summaries.values():
         for summary in runs:
@@ -157,7 +157,7 @@ def _trajectory_figure(
             if trajectory:
                 points += [(float(x), float(y)) for x, y in trajectory["xy"]]
     reach = max(0.05, max(math.hypot(x, y) for x, y in points))
-    for target in params["targets_deg"]:
+    for target in params.targets_deg:
         angle = math.radians(target)
         points.append((reach * math.cos(angle), reach * math.sin(angle)))
     xs, ys = [x for x, _ in points], [y for _, y in points]
@@ -165,7 +165,7 @@ def _trajectory_figure(
     limits = ((min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad))
 
     def draw(ax: Any, robot: str) -> None:
-        for target in params["targets_deg"]:
+        for target in params.targets_deg:
             colour = colours[target]
             angle = math.radians(target)
             ax.plot(
@@ -195,7 +195,7 @@ def _trajectory_figure(
 
 
 def _group_values(
-    params: dict[str, Any],
+    params: DirectedParams,
     summaries: dict[tuple[str, float], list[dict[str, Any]]],
     value: Callable[[dict[str, Any]], float],
 ) -> dict[str, list[float]]:
@@ -233,12 +233,12 @@ def _group_finding(
 
 
 def write_directed_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+    params: DirectedParams, results: dict[str, TaskResult], out: Path, command: str
 ) -> Path:
     """report.md, directed_fig6_4.png, directed_best_deviation.png, directed_fitness.png and
     directed_fig6_5.png in `out`."""
     out.mkdir(parents=True, exist_ok=True)
-    robots, targets, runs = params["robots"], params["targets_deg"], params["runs"]
+    robots, targets, runs = params.robots, params.targets_deg, params.runs
     summaries = _summaries(params, results)
     evaluations = sum(s["evaluations"] for group in summaries.values() for s in group)
     invalid = sum(s["invalid"] for group in summaries.values() for s in group)
@@ -248,17 +248,17 @@ def write_directed_report(
         "",
         f"Made by `{command}`." if command else "",
         "",
-        f"Servo model: {servo_summary(params['servo'])}. Gait: the CPG each CPPN writes "
+        f"Servo model: {servo_summary(params.servo)}. Gait: the CPG each CPPN writes "
         "(no fixed gait period).",
         "",
         f"{len(robots)} robots x {len(targets)} targets "
         f"({', '.join(target_label(t) + '°' for t in targets)}; counter-clockwise from the "
         f"start heading, negative = to the robot's right) x {runs} run(s); HyperNEAT with "
-        f"population {params['population']} for {params['generations']} generations "
+        f"population {params.population} for {params.generations} generations "
         f"({per_run} evaluations per run, {evaluations} in all, {invalid} invalid), "
-        f"{params['evaluation_s']:g} s evaluations after a {params['settle_s']:g} s settle, "
+        f"{params.evaluation_s:g} s evaluations after a {params.settle_s:g} s settle, "
         f"fitness eq. 6.5 (f_p = 0.01), HyperNEAT settings "
-        f"{params['hyperneat'] or 'of Table 10.2'} (mutation 0.8). "
+        f"{params.hyperneat or 'of Table 10.2'} (mutation 0.8). "
         "Isolated trials (fresh plane world per evaluation, direct-brain path). Differences "
         "from Table 6.2: binary tournaments instead of size 4, and 10 % elites are not "
         "evaluated again (P + (G - 1)(P - elites) evaluations instead of G x P). All values "
@@ -329,14 +329,14 @@ def write_directed_report(
     ]
 
     # First and last quarter of the generations (at least one each), means over runs.
-    quarter = max(1, params["generations"] // 4)
+    quarter = max(1, params.generations // 4)
     decreasing = []
     first_deltas, last_deltas = [], []
     for robot in robots:
         for target in targets:
             curve = _curve(params, results, robot, target, "mean_deviation_deg")
             early, late = curve[:quarter], curve[-quarter:]
-            if params["generations"] >= 2 and not (np.isnan(early).all() or np.isnan(late).all()):
+            if params.generations >= 2 and not (np.isnan(early).all() or np.isnan(late).all()):
                 first_deltas.append(float(np.nanmean(early)))
                 last_deltas.append(float(np.nanmean(late)))
                 decreasing.append(last_deltas[-1] < first_deltas[-1])
@@ -435,7 +435,7 @@ def write_directed_report(
     lines += [
         "## Deviation over generations (Figure 6.4)",
         "",
-        f"Mean delta of the {params['population']} controllers of each generation (elites "
+        f"Mean delta of the {params.population} controllers of each generation (elites "
         "included), averaged over the runs; one colour per target. Random directions "
         "average 90°.",
         "",

@@ -33,120 +33,23 @@ import numpy as np
 
 from arena.server.trails import directed_fitness
 from firmware.brains.cppn import CPPN
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
 from genome.formats import read_genome
 from sim.plausibility import Plausibility
-from sim.study.config import ScaleTable, StudyConfigError, task_seed
 from sim.study.cpg_trials import (
     Trajectory,
     TrialSettings,
     learn_cpg,
     plausibility_fields,
 )
-from sim.study.tasks import Task
-
-# The nine robots of Figure 6.1 by size group (§6.2.3).
-SIZE_GROUPS: dict[str, tuple[str, ...]] = {
-    "small": ("spider9", "gecko7", "babyA"),
-    "medium": ("spider13", "gecko12", "babyB"),
-    "large": ("spider17", "gecko17", "babyC"),
-}
-CH6_SUITE: tuple[str, ...] = tuple(r for group in SIZE_GROUPS.values() for r in group)
-KEYS = (
-    "robots",
-    "targets_deg",
-    "runs",
-    "population",
-    "generations",
-    "evaluation_s",
-    "settle_s",
-    "trajectory_every",
-    "seed",
-    "hyperneat",
-)
-FIXED_HYPERNEAT = ("population_size",)
-MAX_TARGET_DEG = 180.0
+from sim.study.directed.params import DirectedParams, size_group, task_id
+from sim.study.tasks import Task, robot_run_tasks
 
 
-def size_group(robot: str) -> str:
-    """small, medium or large (§6.2.3)."""
-    for group, robots in SIZE_GROUPS.items():
-        if robot in robots:
-            return group
-    raise ValueError(f"directed: {robot!r} is not one of the ch. 6 robots")
-
-
-def _targets(table: ScaleTable) -> list[float]:
-    values = table.get("targets_deg", list)
-    if not values or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) for v in values
-    ):
-        raise StudyConfigError(f"{table.where}.targets_deg: expected a non-empty list of numbers")
-    targets = [float(v) for v in values]
-    for value in targets:
-        if not -MAX_TARGET_DEG <= value <= MAX_TARGET_DEG:
-            raise StudyConfigError(f"{table.where}.targets_deg: {value:g} not in [-180, 180]")
-    if len(set(targets)) != len(targets):
-        raise StudyConfigError(f"{table.where}.targets_deg: a target is listed twice")
-    return targets
-
-
-def hyperneat_settings(params: dict[str, Any]) -> HyperNEATSettings:
-    """The learner's settings: the file's overrides plus the study's population."""
-    return HyperNEATSettings.from_json(
-        {**params["hyperneat"], "population_size": params["population"]}
-    )
-
-
-def parse_params(table: ScaleTable) -> dict[str, Any]:
-    """Checked parameters of one scale."""
-    table.check_keys(KEYS)
-    overrides = table.get("hyperneat", dict, {})
-    for key in FIXED_HYPERNEAT:
-        if key in overrides:
-            raise StudyConfigError(f"{table.where}.hyperneat.{key}: set by the study's population")
-    params: dict[str, Any] = {
-        "robots": list(table.strings("robots", CH6_SUITE)),
-        "servo": table.servo(),
-        "targets_deg": _targets(table),
-        "runs": table.count("runs"),
-        "population": table.count("population", low=2),
-        "generations": table.count("generations"),
-        "evaluation_s": table.positive("evaluation_s"),
-        "settle_s": float(table.get("settle_s", (int, float), 1.0)),
-        "trajectory_every": table.count("trajectory_every", 5),
-        "seed": int(table.get("seed", int)),
-        "hyperneat": dict(overrides),
-    }
-    if params["settle_s"] < 0.0:
-        raise StudyConfigError(f"{table.where}.settle_s: must be >= 0")
-    try:
-        hyperneat_settings(params)
-    except ValueError as error:
-        raise StudyConfigError(f"{table.where}.hyperneat: {error}") from None
-    return params
-
-
-def target_label(target_deg: float) -> str:
-    """`-40` or `12.5` (as in task ids and tables)."""
-    return f"{target_deg:g}"
-
-
-def task_id(robot: str, target_deg: float, run: int) -> str:
-    """`spider9/-40/run0`."""
-    return f"{robot}/{target_label(target_deg)}/run{run}"
-
-
-def make_tasks(params: dict[str, Any]) -> list[Task]:
-    """Every robot x target x run (run-major, so partial results cover every robot)."""
-    tasks = []
-    for run in range(params["runs"]):
-        for robot in params["robots"]:
-            seed = task_seed(params["seed"], f"{robot}/run{run}")
-            for target in params["targets_deg"]:
-                task_params = {**params, "robot": robot, "target_deg": target, "run": run}
-                tasks.append(Task("directed", task_id(robot, target, run), seed, task_params))
-    return tasks
+def make_tasks(params: DirectedParams) -> list[Task]:
+    """Every robot x target x run (the targets of a robot and run share a seed: every target
+    starts from the same first generation)."""
+    return robot_run_tasks("directed", params, "target_deg", params.targets_deg, task_id)
 
 
 @dataclass(frozen=True)
@@ -243,11 +146,12 @@ def _generation_record(
 
 def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """One HyperNEAT run for one robot and target; (summary, one record per generation)."""
-    p = task.params
-    body = read_genome(p["robot"]).body
-    learner = HyperNEAT(task.seed, hyperneat_settings(p))
-    trial = TrialSettings.on(p["servo"], p["evaluation_s"], p["settle_s"])
-    scorer = DirectedScorer(math.radians(p["target_deg"]))
+    p = DirectedParams.from_json(task.params)
+    robot, target_deg = str(task.params["robot"]), float(task.params["target_deg"])
+    body = read_genome(robot).body
+    learner = HyperNEAT(task.seed, p.hyperneat_settings())
+    trial = TrialSettings.on(p.servo, p.evaluation_s, p.settle_s)
+    scorer = DirectedScorer(math.radians(target_deg))
     known: dict[CPPN, Measures | None] = {}  # the last generation's members (elites carry over)
     records: list[dict[str, Any]] = []
     champion: Measures | None = None
@@ -256,7 +160,7 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     champion_trajectory: Trajectory | None = None
     champion_generation = 0
     invalid = 0
-    for generation in range(p["generations"]):
+    for generation in range(p.generations):
         # ask() hands out the unevaluated members in population order, so the scorer's new
         # measures line up with `pending`.
         pending = [m.cppn for m in learner.population if m.fitness is None]
@@ -290,23 +194,21 @@ def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
             )
         )
     summary: dict[str, Any] = {
-        "robot": p["robot"],
-        "size": size_group(p["robot"]),
-        "target_deg": p["target_deg"],
-        "run": p["run"],
-        "generations": p["generations"],
+        "robot": robot,
+        "size": size_group(robot),
+        "target_deg": task.params["target_deg"],
+        "run": task.params["run"],
+        "generations": p.generations,
         "evaluations": learner.evaluations,
         "invalid": invalid,
         "best_fitness": champion_fitness,
         "best_generation": champion_generation,
         "best": None if champion is None else champion.to_json(),
-        "best_speed_m_s": (None if champion is None else champion.projection_m / p["evaluation_s"]),
+        "best_speed_m_s": (None if champion is None else champion.projection_m / p.evaluation_s),
         "final_mean_deviation_deg": records[-1]["mean_deviation_deg"],
         "best_cppn": champion_cppn,
         "trajectory": (
-            None
-            if champion_trajectory is None
-            else champion_trajectory.to_json(p["trajectory_every"])
+            None if champion_trajectory is None else champion_trajectory.to_json(p.trajectory_every)
         ),
     }
     return summary, records
