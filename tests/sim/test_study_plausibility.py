@@ -15,8 +15,9 @@ import pytest
 
 from sim.study.config import ScaleTable, StudyConfigError, config_path, load_scale
 from sim.study.cpg_trials import PLAUSIBILITY_KEYS
+from sim.study.online_offline.params import OnlineOfflineParams, parse_params
 from sim.study.online_offline.report import write_online_offline_report
-from sim.study.online_offline.run import evaluate_isolated, parse_params, run_task
+from sim.study.online_offline.run import evaluate_isolated, run_task
 from sim.study.registry import study_named
 from sim.study.tasks import Task, TaskResult
 
@@ -55,7 +56,7 @@ def _sane_or_unknown(record: dict[str, Any]) -> bool:
     return all(record[k] is None for k in PLAUSIBILITY_KEYS) or _sane(record)
 
 
-def _tiny(**changes: Any) -> dict[str, Any]:
+def _tiny(**changes: Any) -> OnlineOfflineParams:
     values = {**TINY_ONLINE_OFFLINE, **changes}
     return parse_params(ScaleTable("online-offline", "tiny", values, "tiny"))
 
@@ -66,7 +67,7 @@ def test_shipped_scales_run_on_revolve_and_a_scale_without_servo_is_refused(stud
     path = config_path(study)
     for scale in ("ci", "medium", "paper"):
         table = load_scale(path, study, scale)
-        assert parse(table)["servo"] == "revolve", scale
+        assert study_named(study).params_json(parse(table))["servo"] == "revolve", scale
     table = load_scale(path, study, "ci")
     values = {k: v for k, v in table.values.items() if k != "servo"}
     where = f"{path.name}:scales.ci"
@@ -94,12 +95,12 @@ def test_an_isolated_evaluation_reports_its_plausibility_on_the_scale_servo() ->
 def test_offline_and_online_records_carry_the_newborns_plausibility(tmp_path: Path) -> None:
     params = _tiny()
     results: dict[str, TaskResult] = {}
-    for scenario in params["scenarios"]:
+    for scenario in params.scenarios:
         task = Task(
             "online-offline",
             f"{scenario}/rep0",
             11,
-            {**params, "scenario": scenario, "repetition": 0},
+            {**params.to_json(), "scenario": scenario, "repetition": 0},
         )
         summary, records = run_task(task)
         results[task.task_id] = TaskResult(task.task_id, summary, records, 0.0)

@@ -4,12 +4,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from sim.study.cpg_trials import servo_summary
 from sim.study.online_offline.gait_genes import GaitGenes
+from sim.study.online_offline.params import OnlineOfflineParams
 from sim.study.plotting import markdown_table, new_figure, p_text, save
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult
@@ -18,12 +18,12 @@ EVOLUTION = ("offline-15+15", "offline-15+1", "online")
 
 
 def _series(
-    params: dict[str, Any], results: dict[str, TaskResult], scenario: str, key: str
+    params: OnlineOfflineParams, results: dict[str, TaskResult], scenario: str, key: str
 ) -> tuple[np.ndarray, np.ndarray]:
     """(births, mean over repetitions) of a per-birth value; births without a value dropped."""
-    births = params["births"]
-    table = np.full((params["repetitions"], births), np.nan)
-    for rep in range(params["repetitions"]):
+    births = params.births
+    table = np.full((params.repetitions, births), np.nan)
+    for rep in range(params.repetitions):
         for record in results[f"{scenario}/rep{rep}"].records:
             value = record.get(key)
             if value is not None:
@@ -34,14 +34,14 @@ def _series(
 
 
 def write_online_offline_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+    params: OnlineOfflineParams, results: dict[str, TaskResult], out: Path, command: str
 ) -> Path:
     """report.md, online_offline_fig3_1.png and online_offline_fig3_2.png in `out`."""
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = params["scenarios"]
-    reps = params["repetitions"]
+    scenarios = params.scenarios
+    reps = params.repetitions
     summaries = {s: [results[f"{s}/rep{r}"].summary for r in range(reps)] for s in scenarios}
-    genes = GaitGenes(**params["gait"])
+    genes = GaitGenes(**params.gait)
 
     panels = [
         ("(a) the three scenarios", [s for s in scenarios if s in EVOLUTION]),
@@ -104,17 +104,17 @@ def write_online_offline_report(
         "",
         f"Made by `{command}`." if command else "",
         "",
-        f"Servo model: {servo_summary(params['servo'])}. Gait: a RoboGen oscillator per active "
+        f"Servo model: {servo_summary(params.servo)}. Gait: a RoboGen oscillator per active "
         f"hinge, each with its own evolved period ({genes.period_min_s:g}-"
         f"{genes.period_max_s:g} s), phase and gain; no common gait period.",
         "",
-        f"{len(scenarios)} scenarios x {reps} repetitions x {params['births']} births "
-        f"(population {params['population']}, {params['tournament']}-tournament parents, "
-        f"{params['insertion_s']:g} s insertion + {params['evaluation_s']:g} s evaluation, "
-        f"online: a birth every {params['birth_interval_s']:g} s, culls every "
-        f"{params['cull_interval_s']:g} s below {params['cull_fraction']:g} x the mature mean, "
-        f"{params['min_robots']}..{params['max_robots']} robots, births within "
-        f"{params['birth_radius_m']:g} m of the origin).",
+        f"{len(scenarios)} scenarios x {reps} repetitions x {params.births} births "
+        f"(population {params.population}, {params.tournament}-tournament parents, "
+        f"{params.insertion_s:g} s insertion + {params.evaluation_s:g} s evaluation, "
+        f"online: a birth every {params.birth_interval_s:g} s, culls every "
+        f"{params.cull_interval_s:g} s below {params.cull_fraction:g} x the mature mean, "
+        f"{params.min_robots}..{params.max_robots} robots, births within "
+        f"{params.birth_radius_m:g} m of the origin).",
         "",
         "## Final populations (mean over repetitions, sd in brackets)",
         "",

@@ -36,84 +36,25 @@ from sim.physics import PhysicsSettings
 from sim.plausibility import Plausibility, PlausibilityMonitor
 from sim.robot import SimRobot
 from sim.stability import SimulationError
-from sim.study.config import ScaleTable, StudyConfigError, task_seed
+from sim.study.config import task_seed
 from sim.study.cpg_trials import plausibility_fields
 from sim.study.online_offline.gait_genes import GaitGenes, OscillatorGait, with_gait
+from sim.study.online_offline.params import OnlineOfflineParams
 from sim.study.online_offline.track import SAMPLE_EVERY_TICKS, Track
 from sim.study.tasks import Task
 from sim.world import World
 
-SCENARIOS = ("offline-15+15", "offline-15+1", "online", "baseline-selection", "baseline-random")
-KEYS = (
-    "scenarios",
-    "repetitions",
-    "births",
-    "population",
-    "tournament",
-    "insertion_s",
-    "evaluation_s",
-    "birth_interval_s",
-    "cull_interval_s",
-    "cull_fraction",
-    "min_robots",
-    "max_robots",
-    "purge_fraction",
-    "birth_radius_m",
-    "min_spacing_m",
-    "diversity_every",
-    "seed",
-    "gait",
-)
-GAIT_KEYS = ("period_min_s", "period_max_s", "mutation_p", "mutation_sigma")
 REPRODUCE_TRIES = 10
 
 
-def parse_params(table: ScaleTable) -> dict[str, Any]:
-    """Checked parameters of one scale."""
-    table.check_keys(KEYS)
-    gait = table.get("gait", dict, {"period_min_s": 0.5})
-    unknown = sorted(set(gait) - set(GAIT_KEYS))
-    if unknown:
-        raise StudyConfigError(f"{table.where}.gait: unknown key {unknown[0]!r}")
-    try:
-        GaitGenes(**{k: float(v) for k, v in gait.items()})
-    except (TypeError, ValueError) as error:
-        raise StudyConfigError(f"{table.where}.gait: {error}") from None
-    params: dict[str, Any] = {
-        "scenarios": list(table.strings("scenarios", SCENARIOS)),
-        "servo": table.servo(),
-        "repetitions": table.count("repetitions"),
-        "births": table.count("births"),
-        "population": table.count("population", 15, low=2),
-        "tournament": table.count("tournament", 4),
-        "insertion_s": table.positive("insertion_s", 3.0),
-        "evaluation_s": table.positive("evaluation_s", 12.0),
-        "birth_interval_s": table.positive("birth_interval_s", 15.0),
-        "cull_interval_s": table.positive("cull_interval_s", 30.0),
-        "cull_fraction": table.positive("cull_fraction", 0.7),
-        "min_robots": table.count("min_robots", 8, low=2),
-        "max_robots": table.count("max_robots", 30, low=2),
-        "purge_fraction": table.positive("purge_fraction", 0.7),
-        "birth_radius_m": table.positive("birth_radius_m", 2.0),
-        "min_spacing_m": table.positive("min_spacing_m", 0.5),
-        "diversity_every": table.count("diversity_every", 5),
-        "seed": int(table.get("seed", int)),
-        "gait": {k: float(v) for k, v in gait.items()},
-    }
-    if params["births"] <= params["population"]:
-        raise StudyConfigError(f"{table.where}.births: must exceed the population")
-    if not params["min_robots"] <= params["population"] <= params["max_robots"]:
-        raise StudyConfigError(f"{table.where}: needs min_robots <= population <= max_robots")
-    return params
-
-
-def make_tasks(params: dict[str, Any]) -> list[Task]:
+def make_tasks(params: OnlineOfflineParams) -> list[Task]:
     """Every scenario x repetition (repetition-major)."""
+    shared = params.to_json()
     tasks = []
-    for rep in range(params["repetitions"]):
-        seed = task_seed(params["seed"], f"rep{rep}")
-        for scenario in params["scenarios"]:
-            task_params = {**params, "scenario": scenario, "repetition": rep}
+    for rep in range(params.repetitions):
+        seed = task_seed(params.seed, f"rep{rep}")
+        for scenario in params.scenarios:
+            task_params = {**shared, "scenario": scenario, "repetition": rep}
             tasks.append(Task("online-offline", f"{scenario}/rep{rep}", seed, task_params))
     return tasks
 
@@ -149,10 +90,10 @@ def tournament(fitness: list[float], size: int, rng: np.random.Generator) -> int
 class Breeder:
     """Random robots and children (4-tournament parents) with their oscillators."""
 
-    def __init__(self, params: dict[str, Any], rng: np.random.Generator) -> None:
+    def __init__(self, params: OnlineOfflineParams, rng: np.random.Generator) -> None:
         self.params = params
         self.rng = rng
-        self.genes = GaitGenes(**params["gait"])
+        self.genes = GaitGenes(**params.gait)
         self.births = 0
 
     def random(self) -> tuple[int, Genome]:
@@ -163,7 +104,7 @@ class Breeder:
 
     def child(self, parents: list[Genome], fitness: list[float]) -> tuple[int, Genome]:
         """A child of two tournament winners (a random robot if reproduction keeps failing)."""
-        size = self.params["tournament"]
+        size = self.params.tournament
         for _ in range(REPRODUCE_TRIES):
             a = tournament(fitness, size, self.rng)
             b = tournament(fitness, size, self.rng)
@@ -176,9 +117,9 @@ class Breeder:
         return self.random()
 
 
-def physics(params: dict[str, Any]) -> PhysicsSettings:
+def physics(params: OnlineOfflineParams) -> PhysicsSettings:
     """The worlds' physics: default settings on the scale's servo model."""
-    return PhysicsSettings(servo=params["servo"])
+    return PhysicsSettings(servo=params.servo)
 
 
 def monitor(world: World, robot: SimRobot) -> PlausibilityMonitor:
@@ -186,14 +127,16 @@ def monitor(world: World, robot: SimRobot) -> PlausibilityMonitor:
     return world.plausibility_monitor(robot)
 
 
-def evaluate_isolated(genome: Genome, params: dict[str, Any]) -> tuple[float, Plausibility | None]:
+def evaluate_isolated(
+    genome: Genome, params: OnlineOfflineParams
+) -> tuple[float, Plausibility | None]:
     """f = v + 5 s over `evaluation_s` after `insertion_s`, alone at the origin (0 if it broke),
     and the plausibility figures of the evaluation's ticks (up to a failure; None without any)."""
     settings = physics(params)
     gait = OscillatorGait(genome)
-    insertion = round(params["insertion_s"] * settings.control_hz)
-    total = insertion + round(params["evaluation_s"] * settings.control_hz)
-    track = Track(params["evaluation_s"])
+    insertion = round(params.insertion_s * settings.control_hz)
+    total = insertion + round(params.evaluation_s * settings.control_hz)
+    track = Track(params.evaluation_s)
     with World(settings=settings) as world:
         robot = world.add_robot(genome.body, genome.name or "robot", (0.0, 0.0), 0.0)
         watch = monitor(world, robot)
@@ -217,11 +160,11 @@ def evaluate_isolated(genome: Genome, params: dict[str, Any]) -> tuple[float, Pl
 
 
 def run_offline(
-    params: dict[str, Any], rng: np.random.Generator
-) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """Scenarios with isolated evaluations and a constant population."""
-    scenario = params["scenario"]
-    size = params["population"]
+    params: OnlineOfflineParams, scenario: str, rng: np.random.Generator
+) -> tuple[list[dict[str, Any]], float]:
+    """Scenarios with isolated evaluations and a constant population; (records, final
+    diversity)."""
+    size = params.population
     breeder = Breeder(params, rng)
     diversity = Diversity()
     members: list[tuple[int, Genome, float]] = []
@@ -239,7 +182,7 @@ def run_offline(
             "diversity": None,
             **plausibility_fields(figures),
         }
-        if breeder.births % params["diversity_every"] == 0 or breeder.births == params["births"]:
+        if breeder.births % params.diversity_every == 0 or breeder.births == params.births:
             entry["diversity"] = diversity([(m[0], m[1]) for m in members])
         records.append(entry)
 
@@ -248,7 +191,7 @@ def run_offline(
         fitness, figures = evaluate_isolated(genome, params)
         members.append((uid, genome, fitness))
         record(fitness, figures)
-    while breeder.births < params["births"]:
+    while breeder.births < params.births:
         if scenario == "baseline-selection":
             uid, genome = breeder.random()
         else:
@@ -257,7 +200,7 @@ def run_offline(
         child = (uid, genome, fitness)
         if scenario == "offline-15+15":
             pending.append(child)
-            if len(pending) == size or breeder.births == params["births"]:
+            if len(pending) == size or breeder.births == params.births:
                 pool = members + pending
                 members = sorted(pool, key=lambda m: (-m[2], m[0]))[:size]
                 pending = []
@@ -268,7 +211,7 @@ def run_offline(
         else:
             members = sorted([*members, child], key=lambda m: (-m[2], m[0]))[:size]
         record(fitness, figures)
-    return _summary(params, records, diversity([(m[0], m[1]) for m in members]), 0), records
+    return records, diversity([(m[0], m[1]) for m in members])
 
 
 class Alive:
@@ -293,18 +236,18 @@ class Alive:
 
 
 def _spot(
-    world: World, alive: list[Alive], params: dict[str, Any], rng: np.random.Generator
+    world: World, alive: list[Alive], params: OnlineOfflineParams, rng: np.random.Generator
 ) -> tuple[float, float]:
     """A random point within the birth radius, at least min_spacing from every robot if possible."""
     others = [a.robot.core_frame()[0][:2] for a in alive]
     best: tuple[float, float] = (0.0, 0.0)
     best_gap = -1.0
     for _ in range(100):
-        r = params["birth_radius_m"] * math.sqrt(float(rng.random()))
+        r = params.birth_radius_m * math.sqrt(float(rng.random()))
         angle = 2.0 * math.pi * float(rng.random())
         point = (r * math.cos(angle), r * math.sin(angle))
         gap = min((math.hypot(point[0] - o[0], point[1] - o[1]) for o in others), default=math.inf)
-        if gap >= params["min_spacing_m"]:
+        if gap >= params.min_spacing_m:
             return point
         if gap > best_gap:
             best, best_gap = point, gap
@@ -312,15 +255,16 @@ def _spot(
 
 
 def run_online(
-    params: dict[str, Any], rng: np.random.Generator
-) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """Scenario 3: every robot in one world, continuous evaluation, births and culls by time."""
+    params: OnlineOfflineParams, rng: np.random.Generator
+) -> tuple[list[dict[str, Any]], float, int]:
+    """Scenario 3: every robot in one world, continuous evaluation, births and culls by time;
+    (records, final diversity, robots removed for broken physics)."""
     settings = physics(params)
     hz = settings.control_hz
-    insertion = round(params["insertion_s"] * hz)
-    maturity = round((params["insertion_s"] + params["evaluation_s"]) * hz)
-    birth_every = round(params["birth_interval_s"] * hz)
-    cull_every = round(params["cull_interval_s"] * hz)
+    insertion = round(params.insertion_s * hz)
+    maturity = round((params.insertion_s + params.evaluation_s) * hz)
+    birth_every = round(params.birth_interval_s * hz)
+    cull_every = round(params.cull_interval_s * hz)
     breeder = Breeder(params, rng)
     diversity = Diversity()
     records: list[dict[str, Any]] = []
@@ -336,7 +280,7 @@ def run_online(
         heading = 2.0 * math.pi * float(rng.random())
         robot = world.add_robot(genome.body, genome.name or f"r{uid}", (x, y), heading)
         watch = monitor(world, robot)
-        alive.append(Alive(uid, genome, robot, world.ticks, params["evaluation_s"], watch))
+        alive.append(Alive(uid, genome, robot, world.ticks, params.evaluation_s, watch))
 
     def remove(victims: list[Alive]) -> None:
         for victim in victims:
@@ -348,10 +292,10 @@ def run_online(
         if not grown:
             return
         mean = float(np.mean([a.track.fitness() for a in grown]))
-        room = len(alive) - params["min_robots"]
-        doomed = [a for a in grown if a.track.fitness() < params["cull_fraction"] * mean]
-        if not doomed and (force or len(alive) >= params["max_robots"]):
-            doomed = grown[: int(params["purge_fraction"] * len(alive))]
+        room = len(alive) - params.min_robots
+        doomed = [a for a in grown if a.track.fitness() < params.cull_fraction * mean]
+        if not doomed and (force or len(alive) >= params.max_robots):
+            doomed = grown[: int(params.purge_fraction * len(alive))]
         remove(doomed[: max(room, 0)])
 
     def record() -> None:
@@ -368,16 +312,16 @@ def run_online(
             "diversity": None,
             **plausibility_fields(None),  # the newborn's, when it matures
         }
-        if breeder.births % params["diversity_every"] == 0 or breeder.births == params["births"]:
+        if breeder.births % params.diversity_every == 0 or breeder.births == params.births:
             entry["diversity"] = diversity([(a.uid, a.genome) for a in alive])
         records.append(entry)
         of_birth[breeder.births] = entry
 
     with World(settings=settings) as world:
-        while breeder.births < params["population"]:
+        while breeder.births < params.population:
             insert(*breeder.random())
             record()
-        while breeder.births < params["births"]:
+        while breeder.births < params.births:
             for a in alive:
                 if a.gait.hinge_count:
                     a.robot.set_targets(a.gait.targets((world.ticks - a.born_tick) / hz))
@@ -401,7 +345,7 @@ def run_online(
             if world.ticks % cull_every == 0:
                 cull(force=False)
             if world.ticks % birth_every == 0:
-                if len(alive) >= params["max_robots"]:
+                if len(alive) >= params.max_robots:
                     cull(force=True)
                 grown = mature()
                 if len(grown) >= 2:
@@ -413,16 +357,16 @@ def run_online(
                 record()
                 insert(uid, genome)
         final = diversity([(a.uid, a.genome) for a in alive])
-    return _summary(params, records, final, broken), records
+    return records, final, broken
 
 
 def _summary(
-    params: dict[str, Any], records: list[dict[str, Any]], final_diversity: float, broken: int
+    task: Task, records: list[dict[str, Any]], final_diversity: float, broken: int
 ) -> dict[str, Any]:
     last = next((r for r in reversed(records) if r["mean"] is not None), records[-1])
     return {
-        "scenario": params["scenario"],
-        "repetition": params["repetition"],
+        "scenario": task.params["scenario"],
+        "repetition": task.params["repetition"],
         "births": records[-1]["birth"],
         "final_mean": last["mean"],
         "final_max": last["max"],
@@ -435,6 +379,10 @@ def _summary(
 def run_task(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """One scenario, one repetition."""
     rng = np.random.default_rng(task.seed)
-    if task.params["scenario"] == "online":
-        return run_online(task.params, rng)
-    return run_offline(task.params, rng)
+    params = OnlineOfflineParams.from_json(task.params)
+    scenario = str(task.params["scenario"])
+    if scenario == "online":
+        records, final, broken = run_online(params, rng)
+    else:
+        (records, final), broken = run_offline(params, scenario, rng), 0
+    return _summary(task, records, final, broken), records

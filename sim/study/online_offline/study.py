@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
-
+from sim.study.online_offline.params import OnlineOfflineParams, parse_params
 from sim.study.online_offline.report import write_online_offline_report
-from sim.study.online_offline.run import make_tasks, parse_params, run_task
+from sim.study.online_offline.run import make_tasks, run_task
 from sim.study.protocol import StudyDefinition
 
-STUDY: StudyDefinition[dict[str, Any]] = StudyDefinition(
+STUDY: StudyDefinition[OnlineOfflineParams] = StudyDefinition(
     "online-offline",
     parse=parse_params,
     tasks=make_tasks,
     run=run_task,
     report=write_online_offline_report,
+    params_json=OnlineOfflineParams.to_json,
 )
