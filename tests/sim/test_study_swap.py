@@ -12,7 +12,7 @@ from sim.study.config import StudyConfigError, load_scale
 from sim.study.runner import StudyOutcome, run_study
 from sim.study.store import ResultStore
 from sim.study.swap.matrices import best_own_counts, swap_matrices, valid_sigmas
-from sim.study.swap.run import parse_params
+from sim.study.swap.params import parse_params
 from sim.study.tasks import TaskResult
 
 TINY = """
@@ -43,7 +43,7 @@ def _config(tmp_path: Path, text: str = TINY) -> Path:
 
 def _stored(folder: Path, config: Path) -> dict[str, TaskResult]:
     params = parse_params(load_scale(config, "swap", "ci"))
-    with ResultStore(folder / "results.sqlite", "swap", "ci", params) as store:
+    with ResultStore(folder / "results.sqlite", "swap", "ci", params.to_json()) as store:
         return store.results()
 
 
@@ -199,8 +199,8 @@ def test_the_scale_servo_reaches_every_task() -> None:
         "t",
     )
     params = parse_params(table)
-    assert params["servo"] == "revolve"
-    assert trial_settings(params).physics.servo == "revolve"
+    assert params.servo == "revolve"
+    assert trial_settings(params.to_json()).physics.servo == "revolve"
     for task in make_tasks(params):
         settings = EvolutionSettings.from_json(task.params["evolution"])
         assert settings.trial.physics.servo == "revolve"

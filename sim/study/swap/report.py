@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,8 @@ from sim.study.swap.matrices import (
     swap_matrices,
     valid_sigmas,
 )
-from sim.study.swap.run import genome_from_text, group_robots, matrix_task_id, source_task_ids
+from sim.study.swap.params import SwapParams, matrix_task_id, source_task_ids
+from sim.study.swap.run import genome_from_text, group_robots
 from sim.study.tasks import TaskResult
 
 # Table 7.1: mean standard deviation of Delta ("Fixed Bodies") and D ("Fixed Brains"), 25 robots
@@ -40,23 +42,23 @@ PART_COLOURS = {
 }
 
 
-def fitness_unit(params: dict[str, Any]) -> tuple[float, str]:
+def fitness_unit(params: SwapParams) -> tuple[float, str]:
     """(scale, unit) the report shows fitness values in: speeds in cm/s."""
     return 100.0, "cm/s"
 
 
-def group_matrix(params: dict[str, Any], results: dict[str, TaskResult], group: str) -> FloatArray:
+def group_matrix(params: SwapParams, results: dict[str, TaskResult], group: str) -> FloatArray:
     """F of a group in the report's unit, from its matrix rows."""
     scale, _ = fitness_unit(params)
-    rows = [results[matrix_task_id(group, i)].summary["fitness"] for i in range(params["robots"])]
+    rows = [results[matrix_task_id(group, i)].summary["fitness"] for i in range(params.robots)]
     return scale * np.array(rows, dtype=np.float64)
 
 
 def valid_matrix(
-    params: dict[str, Any], results: dict[str, TaskResult], group: str
+    params: SwapParams, results: dict[str, TaskResult], group: str
 ) -> NDArray[np.bool_]:
     """Which pairings ran without a physics failure."""
-    n = params["robots"]
+    n = params.robots
     out = np.ones((n, n), dtype=bool)
     for i in range(n):
         for record in results[matrix_task_id(group, i)].records:
@@ -108,7 +110,7 @@ def _heat(ax: Any, values: FloatArray, labels: list[str], title: str, diverging:
 
 
 def _figure_7_5(
-    groups: list[str], mats: dict[str, SwapMatrices], labels: dict[str, list[str]], unit: str
+    groups: Sequence[str], mats: dict[str, SwapMatrices], labels: dict[str, list[str]], unit: str
 ) -> Any:
     import matplotlib.pyplot as plt
 
@@ -126,7 +128,7 @@ def _figure_7_5(
 
 
 def _figure_7_6(
-    groups: list[str], teds: dict[str, FloatArray], labels: dict[str, list[str]]
+    groups: Sequence[str], teds: dict[str, FloatArray], labels: dict[str, list[str]]
 ) -> Any:
     import matplotlib.pyplot as plt
 
@@ -143,7 +145,7 @@ def _figure_7_6(
 
 
 def _figure_distance(
-    groups: list[str], points: dict[str, tuple[FloatArray, FloatArray]], unit: str
+    groups: Sequence[str], points: dict[str, tuple[FloatArray, FloatArray]], unit: str
 ) -> Any:
     import matplotlib.pyplot as plt
 
@@ -173,7 +175,7 @@ def _figure_learning(curves: list[tuple[str, list[float]]], unit: str) -> Any:
     return figure
 
 
-def _figure_evolution(params: dict[str, Any], results: dict[str, TaskResult]) -> Any:
+def _figure_evolution(params: SwapParams, results: dict[str, TaskResult]) -> Any:
     import matplotlib.pyplot as plt
 
     scale, unit = fitness_unit(params)
@@ -227,13 +229,13 @@ def _figure_robots(group: str, bodies: list[Body], labels: list[str], f_ii: Floa
 
 
 def write_swap_report(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path, command: str
+    params: SwapParams, results: dict[str, TaskResult], out: Path, command: str
 ) -> Path:
     """report.md and swap_*.png in `out`."""
     out.mkdir(parents=True, exist_ok=True)
-    groups = params["groups"]
+    groups = params.groups
     scale, unit = fitness_unit(params)
-    n = params["robots"]
+    n = params.robots
     robots: dict[str, list[dict[str, Any]]] = {}
     for group in groups:
         made = group_robots(params, results, group)
@@ -254,16 +256,16 @@ def write_swap_report(
         "",
         f"Made by `{command}`." if command else "",
         "",
-        f"Servo model: {servo_summary(params['servo'])}. Gait: the CPG each CPPN writes for "
+        f"Servo model: {servo_summary(params.servo)}. Gait: the CPG each CPPN writes for "
         "the body it drives (no fixed gait period).",
         "",
         f"{n} robots per group; every body plays every brain: {n} x {n} trials of "
-        f"{params['evaluation_s']:g} s (after a {params['settle_s']:g} s settle) per group. "
+        f"{params.evaluation_s:g} s (after a {params.settle_s:g} s settle) per group. "
         f"Fitness: straight-line speed ({unit}). A brain is a CPPN; on another body it writes "
         "that body's CPG (`cpg_from_cppn`), as in §7.3. f_ii is measured again in the matrix.",
         "",
     ]
-    e = params["evolution"]
+    e = params.evolution
     hyperneat = e["hyperneat"]["population_size"]
     if "random" in groups:
         lines += [
@@ -276,7 +278,7 @@ def write_swap_report(
         ]
     if "evolved" in groups:
         lines += [
-            f"Group 2: the fittest {n} of all robots born in {params['lineages']} "
+            f"Group 2: the fittest {n} of all robots born in {params.lineages} "
             f"{e['inheritance']} lineages of {e['robots']} robots x {e['generations']} "
             f"generations (each robot learns for {e['budget']} HyperNEAT evaluations, seeded "
             f"{e['scheme']} from its parents; `sim.study.evolution`).",

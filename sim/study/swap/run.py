@@ -24,6 +24,7 @@ their standard deviations (Table 7.1), the heat maps (Figure 7.5) and tree edit 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -33,69 +34,13 @@ from firmware.learning.hyperneat import HyperNEAT
 from genome.formats import format_genome, parse_text
 from genome.genome import Genome
 from genome.variation import random_genome
-from sim.study.config import ScaleTable, StudyConfigError, task_seed
+from sim.study.config import task_seed
 from sim.study.cpg_trials import TrialSettings, cpg_trial, learn_cpg, speed_fitness
 from sim.study.evolution import EvolutionSettings, evolve
+from sim.study.swap.params import SwapParams, matrix_task_id, source_task_ids
 from sim.study.tasks import Task, TaskResult
 
 STUDY = "swap"
-GROUPS = ("random", "evolved")
-KEYS = ("groups", "robots", "seed", "evaluation_s", "settle_s", "evolution")
-STUDY_SET_EVOLUTION = ("evaluation_s", "settle_s", "servo")
-DEFAULT_LINEAGES = 3
-
-
-def parse_params(table: ScaleTable) -> dict[str, Any]:
-    """Checked parameters of one scale."""
-    table.check_keys(KEYS)
-    groups = list(table.strings("groups", GROUPS))
-    if len(set(groups)) != len(groups):
-        raise StudyConfigError(f"{table.where}.groups: a group is listed twice")
-    params: dict[str, Any] = {
-        "groups": groups,
-        "robots": table.count("robots", low=2),
-        "seed": int(table.get("seed", int)),
-        "servo": table.servo(),
-        "evaluation_s": table.positive("evaluation_s"),
-        "settle_s": float(table.get("settle_s", (int, float), 1.0)),
-    }
-    if params["settle_s"] < 0.0:
-        raise StudyConfigError(f"{table.where}.settle_s: must be >= 0")
-    params["lineages"], params["evolution"] = parse_evolution(table, params)
-    if "evolved" in groups:
-        settings = EvolutionSettings.from_json(params["evolution"])
-        if params["lineages"] * settings.robots * settings.generations < params["robots"]:
-            raise StudyConfigError(
-                f"{table.where}.evolution: fewer robots are born than the group needs"
-            )
-    return params
-
-
-def parse_evolution(table: ScaleTable, params: dict[str, Any]) -> tuple[int, dict[str, Any]]:
-    """(lineages, evolution settings JSON) from the `evolution` table.
-
-    Its keys are `lineages` and those of `sim.study.evolution.EvolutionSettings` (robots,
-    generations, budget, hyperneat, body limits, ...); the trials are the study's.
-    """
-    where = f"{table.where}.evolution"
-    evolution = dict(table.get("evolution", dict, {"lineages": DEFAULT_LINEAGES}))
-    for key in STUDY_SET_EVOLUTION:
-        if key in evolution:
-            raise StudyConfigError(f"{where}.{key}: set by the study (its trials), not here")
-    lineages = evolution.pop("lineages", DEFAULT_LINEAGES)
-    if isinstance(lineages, bool) or not isinstance(lineages, int) or lineages < 1:
-        raise StudyConfigError(f"{where}.lineages: expected an integer >= 1, got {lineages!r}")
-    settings = {
-        **evolution,
-        "evaluation_s": params["evaluation_s"],
-        "settle_s": params["settle_s"],
-        "servo": params["servo"],
-    }
-    try:
-        checked = EvolutionSettings.from_json(settings, where)
-    except ValueError as error:
-        raise StudyConfigError(str(error)) from None
-    return lineages, checked.to_json()
 
 
 # --- genomes and trials -------------------------------------------------------------------
@@ -111,42 +56,33 @@ def genome_from_text(text: str, where: str) -> Genome:
     return parse_text(text, "json", where).genome
 
 
-def trial_settings(params: dict[str, Any]) -> TrialSettings:
-    """The trial every learning evaluation and every pairing uses."""
+def trial_settings(params: Mapping[str, Any]) -> TrialSettings:
+    """The trial every pairing uses (from a row task's JSON)."""
     return TrialSettings.on(params["servo"], params["evaluation_s"], params["settle_s"])
 
 
 # --- stage 1: the robots of each group ---------------------------------------------------
 
 
-def source_task_ids(params: dict[str, Any], group: str) -> list[str]:
-    """The tasks that make a group's robots: one per random robot, one per lineage."""
-    if group == "random":
-        return [f"random/robot{k}" for k in range(params["robots"])]
-    if group == "evolved":
-        return [f"evolved/lineage{k}" for k in range(params["lineages"])]
-    raise ValueError(f"swap: no source for group {group!r}")
-
-
-def make_tasks(params: dict[str, Any]) -> list[Task]:
+def make_tasks(params: SwapParams) -> list[Task]:
     """Stage 1: one task per random robot and one per lineage of the evolved group."""
     tasks = []
-    for group in params["groups"]:
+    for group in params.groups:
         phase = "learn" if group == "random" else "evolve"
         for index, task_id in enumerate(source_task_ids(params, group)):
             task_params = {
                 "phase": phase,
                 "group": group,
                 "index": index,
-                "robots": params["robots"],
-                "evolution": params["evolution"],
+                "robots": params.robots,
+                "evolution": dict(params.evolution),
             }
-            tasks.append(Task(STUDY, task_id, task_seed(params["seed"], task_id), task_params))
+            tasks.append(Task(STUDY, task_id, task_seed(params.seed, task_id), task_params))
     return tasks
 
 
 def group_robots(
-    params: dict[str, Any], results: dict[str, TaskResult], group: str
+    params: SwapParams, results: dict[str, TaskResult], group: str
 ) -> list[dict[str, Any]] | None:
     """A group's robots ({label, genome, cppn, fitness}), or None while its sources run.
 
@@ -160,7 +96,7 @@ def group_robots(
         return [results[i].summary["robot"] for i in ids]
     pool = [r for i in ids for r in results[i].summary["best"]]
     pool.sort(key=lambda r: (-r["fitness"], r["label"]))
-    return pool[: params["robots"]]
+    return pool[: params.robots]
 
 
 def random_body_genome(
@@ -245,15 +181,10 @@ def evolve_lineage(task: Task) -> tuple[dict[str, Any], list[dict[str, Any]]]:
 # --- stage 2: the swap matrix, one task per body -----------------------------------------
 
 
-def matrix_task_id(group: str, body: int) -> str:
-    """`random/body0`: body 0 of the group with every brain."""
-    return f"{group}/body{body}"
-
-
-def followup_tasks(params: dict[str, Any], results: dict[str, TaskResult]) -> list[Task]:
+def followup_tasks(params: SwapParams, results: dict[str, TaskResult]) -> list[Task]:
     """Stage 2 of every group whose robots are all made: one task per body (its matrix row)."""
     tasks = []
-    for group in params["groups"]:
+    for group in params.groups:
         robots = group_robots(params, results, group)
         if robots is None:
             continue
@@ -267,11 +198,11 @@ def followup_tasks(params: dict[str, Any], results: dict[str, TaskResult]) -> li
                 "label": robot["label"],
                 "genome": robot["genome"],
                 "brains": brains,
-                "evaluation_s": params["evaluation_s"],
-                "settle_s": params["settle_s"],
-                "servo": params["servo"],
+                "evaluation_s": params.evaluation_s,
+                "settle_s": params.settle_s,
+                "servo": params.servo,
             }
-            tasks.append(Task(STUDY, task_id, task_seed(params["seed"], task_id), task_params))
+            tasks.append(Task(STUDY, task_id, task_seed(params.seed, task_id), task_params))
     return tasks
 
 

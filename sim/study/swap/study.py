@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from sim.study.protocol import StudyDefinition
+from sim.study.swap.params import SwapParams, parse_params
 from sim.study.swap.report import write_swap_report
-from sim.study.swap.run import followup_tasks, make_tasks, parse_params, run_task
+from sim.study.swap.run import followup_tasks, make_tasks, run_task
 
-STUDY: StudyDefinition[dict[str, Any]] = StudyDefinition(
+STUDY: StudyDefinition[SwapParams] = StudyDefinition(
     "swap",
     parse=parse_params,
     tasks=make_tasks,
     run=run_task,
     report=write_swap_report,
     followup=followup_tasks,
+    params_json=SwapParams.to_json,
 )
