@@ -8,7 +8,8 @@ from typing import Any
 import pytest
 
 from sim.study.config import StudyConfigError, load_scale
-from sim.study.lamarck.run import parse_params
+from sim.study.lamarck.params import evolution_settings, parse_params, trial
+from sim.study.lamarck.run import make_tasks
 from sim.study.registry import execute
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
@@ -89,14 +90,13 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
     outcome = run_study("lamarck", "ci", out=folder / "out", workers=2, config_file=config)
     assert outcome.complete and outcome.total_tasks == 4 + 1 + 4
     params = parse_params(load_scale(config, "lamarck", "ci"))
-    with ResultStore(folder / "out" / "results.sqlite", "lamarck", "ci", params) as store:
+    with ResultStore(folder / "out" / "results.sqlite", "lamarck", "ci", params.to_json()) as store:
         return folder, store.results()
 
 
 def test_tasks_repeat_in_another_process(tiny_run: tuple[Path, dict[str, TaskResult]]) -> None:
     folder, results = tiny_run
     params = parse_params(load_scale(folder / "lamarck.toml", "lamarck", "ci"))
-    from sim.study.lamarck.run import make_tasks
 
     task = next(t for t in make_tasks(params) if t.task_id == "evolution/lamarckian/b11/lineage0")
     again = execute(task)  # in this process; the stored one ran in a pool worker
@@ -210,13 +210,11 @@ def test_bad_config_is_refused_by_name(tmp_path: Path) -> None:
 
 
 def test_the_scale_servo_and_spline_period_reach_every_task(tmp_path: Path) -> None:
-    from sim.study.lamarck.run import _trial, evolution_settings, make_tasks
-
     text = TINY.replace("growth_every = 2", "growth_every = 2\ngait_period_s = 2.5")
     params = parse_params(load_scale(_table(tmp_path, text), "lamarck", "ci"))
-    assert params["servo"] == "revolve" and params["learners"]["gait_period_s"] == 2.5
+    assert params.servo == "revolve" and params.part_learners().gait_period_s == 2.5
     for task in make_tasks(params):
-        assert _trial(task.params).physics.servo == "revolve", task.task_id
+        assert trial(task.params).physics.servo == "revolve", task.task_id
         if task.params["part"] == "evolution":
             settings = evolution_settings(task.params, task.params["budget"], "darwinian")
             assert settings.trial.physics.servo == "revolve"

@@ -3,22 +3,22 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 from sim.study.evolution import EvolutionRun, EvolutionSettings, RobotRecord
+from sim.study.lamarck.params import LamarckParams
 from sim.study.tasks import TaskResult
 
 Runs = dict[tuple[str, int], list[EvolutionRun]]  # (regime, budget) -> lineages
 
 
-def load_runs(params: dict[str, Any], results: dict[str, TaskResult]) -> Runs:
+def load_runs(params: LamarckParams, results: dict[str, TaskResult]) -> Runs:
     """Every evolution task's run, by (regime, budget), lineages in order."""
-    e = params["evolution"]
+    e = params.part_evolution()
     runs: Runs = {}
-    for regime in e["regimes"]:
-        for budget in e["budgets"]:
+    for regime in e.regimes:
+        for budget in e.budgets:
             lineages = []
-            for lineage in range(e["lineages"]):
+            for lineage in range(e.lineages):
                 result = results[f"evolution/{regime}/b{budget}/lineage{lineage}"]
                 settings = EvolutionSettings.from_json(result.summary["settings"])
                 robots = [RobotRecord.from_json(r) for r in result.records]

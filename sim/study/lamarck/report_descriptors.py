@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from sim.study.lamarck.figures import (
     p_cell,
     scatter_with_fit,
 )
+from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import markdown_table, save
 from sim.study.stats import mann_kendall, rank_sum, spearman
 
@@ -111,10 +111,10 @@ def correlation_section(runs: Runs, budget: int, out: Path) -> list[str]:
     ]
 
 
-def descriptor_tables(params: dict[str, Any], runs: Runs, budget: int) -> list[str]:
-    e = params["evolution"]
-    last = e["generations"]
-    both = set(e["regimes"]) == {"lamarckian", "darwinian"}
+def descriptor_tables(params: LamarckParams, runs: Runs, budget: int) -> list[str]:
+    e = params.part_evolution()
+    last = e.generations
+    both = set(e.regimes) == {"lamarckian", "darwinian"}
     rows_91 = []
     rows_92 = []
     for name in DESCRIPTOR_NAMES:
@@ -197,10 +197,10 @@ def descriptor_tables(params: dict[str, Any], runs: Runs, budget: int) -> list[s
     ]
 
 
-def descriptor_figures(params: dict[str, Any], runs: Runs, budget: int, out: Path) -> list[str]:
-    e = params["evolution"]
+def descriptor_figures(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[str]:
+    e = params.part_evolution()
     regimes = [r for r in ("lamarckian", "darwinian") if (r, budget) in runs]
-    generations = list(range(1, e["generations"] + 1))
+    generations = list(range(1, e.generations + 1))
     fig, axes = figure(2, 4, 13.0, 5.6)
     for k, name in enumerate(DESCRIPTOR_NAMES):
         ax = axes[k // 4][k % 4]
@@ -231,7 +231,7 @@ def descriptor_figures(params: dict[str, Any], runs: Runs, budget: int, out: Pat
         for b in thesis.DENSITY_DESCRIPTORS[i + 1 :]
     ]
     fig, axes = figure(len(regimes), len(pairs), 3.6 * len(pairs), 3.2 * len(regimes))
-    last = e["generations"]
+    last = e.generations
     for i, regime in enumerate(regimes):
         robots = generation_robots(runs[(regime, budget)], last)
         for j, (a, b) in enumerate(pairs):

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -21,6 +20,7 @@ from sim.study.lamarck.figures import (
     figure,
     p_cell,
 )
+from sim.study.lamarck.params import LamarckParams
 from sim.study.lamarck.report_descriptors import (
     correlation_section,
     descriptor_figures,
@@ -31,11 +31,11 @@ from sim.study.stats import mean_sd, rank_sum
 from sim.study.tasks import TaskResult
 
 
-def _fitness_figure(params: dict[str, Any], runs: Runs, path: Path) -> None:
-    e = params["evolution"]
-    budgets, regimes = sorted(e["budgets"]), e["regimes"]
+def _fitness_figure(params: LamarckParams, runs: Runs, path: Path) -> None:
+    e = params.part_evolution()
+    budgets, regimes = sorted(e.budgets), e.regimes
     fig, axes = figure(len(budgets), len(regimes), 4.2 * len(regimes), 2.6 * len(budgets))
-    generations = list(range(1, e["generations"] + 1))
+    generations = list(range(1, e.generations + 1))
     for i, budget in enumerate(budgets):
         top = max(
             r.fitness for regime in regimes for run in runs[(regime, budget)] for r in run.robots()
@@ -57,13 +57,13 @@ def _fitness_figure(params: dict[str, Any], runs: Runs, path: Path) -> None:
     save(fig, path)
 
 
-def _improvement_figure(params: dict[str, Any], runs: Runs, path: Path) -> dict[int, list[float]]:
-    e = params["evolution"]
-    generations = list(range(1, e["generations"] + 1))
+def _improvement_figure(params: LamarckParams, runs: Runs, path: Path) -> dict[int, list[float]]:
+    e = params.part_evolution()
+    generations = list(range(1, e.generations + 1))
     fig, axes = figure(1, 1, 5.5, 3.2)
     ax = axes[0][0]
     differences: dict[int, list[float]] = {}
-    for budget in sorted(e["budgets"]):
+    for budget in sorted(e.budgets):
         diff = []
         for g in generations:
             lam = [r.fitness for r in generation_robots(runs[("lamarckian", budget)], g)]
@@ -81,21 +81,21 @@ def _improvement_figure(params: dict[str, Any], runs: Runs, path: Path) -> dict[
     return differences
 
 
-def _fitness_tables(params: dict[str, Any], runs: Runs, both: bool) -> list[str]:
-    e = params["evolution"]
+def _fitness_tables(params: LamarckParams, runs: Runs, both: bool) -> list[str]:
+    e = params.part_evolution()
     lines: list[str] = []
-    for budget in sorted(e["budgets"]):
-        header = ["generation"] + [f"{r} mean (sd)" for r in e["regimes"]]
+    for budget in sorted(e.budgets):
+        header = ["generation"] + [f"{r} mean (sd)" for r in e.regimes]
         if both:
             header += ["L - D", "rank-sum p"]
         rows = []
-        for g in range(1, e["generations"] + 1):
+        for g in range(1, e.generations + 1):
             row = [str(g)]
             values = {
                 regime: [CM * r.fitness for r in generation_robots(runs[(regime, budget)], g)]
-                for regime in e["regimes"]
+                for regime in e.regimes
             }
-            for regime in e["regimes"]:
+            for regime in e.regimes:
                 mean, sd = mean_sd(values[regime])
                 row.append(f"{mean:.2f} ({sd:.2f})")
             if both:
@@ -108,9 +108,9 @@ def _fitness_tables(params: dict[str, Any], runs: Runs, both: bool) -> list[str]
     return lines
 
 
-def _advantage_section(params: dict[str, Any], runs: Runs, out: Path) -> list[str]:
+def _advantage_section(params: LamarckParams, runs: Runs, out: Path) -> list[str]:
     budgets = [
-        b for b in sorted(params["evolution"]["advantage_budgets"]) if ("lamarckian", b) in runs
+        b for b in sorted(params.part_evolution().advantage_budgets) if ("lamarckian", b) in runs
     ]
     if not budgets:
         return []
@@ -183,10 +183,10 @@ def _advantage_section(params: dict[str, Any], runs: Runs, out: Path) -> list[st
     return lines
 
 
-def _retention_section(params: dict[str, Any], runs: Runs, budget: int, out: Path) -> list[str]:
-    e = params["evolution"]
+def _retention_section(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[str]:
+    e = params.part_evolution()
     regimes = [r for r in ("lamarckian", "darwinian") if (r, budget) in runs]
-    generations = list(range(2, e["generations"] + 1))
+    generations = list(range(2, e.generations + 1))
     if not generations:
         return []
     fig, axes = figure(2, 1, 5.5, 5.2)
@@ -255,21 +255,21 @@ def _retention_section(params: dict[str, Any], runs: Runs, budget: int, out: Pat
 
 
 def evolution_section(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path
+    params: LamarckParams, results: dict[str, TaskResult], out: Path
 ) -> list[str]:
     """The report lines of part `evolution` (figures written to `out`)."""
-    e = params["evolution"]
+    e = params.part_evolution()
     runs = load_runs(params, results)
-    both = set(e["regimes"]) == {"lamarckian", "darwinian"}
-    focus = max(e["budgets"])
+    both = set(e.regimes) == {"lamarckian", "darwinian"}
+    focus = max(e.budgets)
     lines = [
         "## Part evolution: Lamarckian against Darwinian evolution (ch. 9-10)",
         "",
-        f"{e['lineages']} lineages x {e['robots']} robots x {e['generations']} generations, "
-        f"regimes {', '.join(e['regimes'])}, learning budgets {', '.join(map(str, e['budgets']))} "
-        f"evaluations of {params['evaluation_s']:g} s, seeding {e['scheme']}, "
-        f"bodies of {e['min_parts']}-{e['max_parts']} parts (initial ones with at least "
-        f"{e['min_active_hinges']} active hinges). All regimes and budgets of a lineage start "
+        f"{e.lineages} lineages x {e.robots} robots x {e.generations} generations, "
+        f"regimes {', '.join(e.regimes)}, learning budgets {', '.join(map(str, e.budgets))} "
+        f"evaluations of {params.evaluation_s:g} s, seeding {e.scheme}, "
+        f"bodies of {e.min_parts}-{e.max_parts} parts (initial ones with at least "
+        f"{e.min_active_hinges} active hinges). All regimes and budgets of a lineage start "
         "from the same generation 1.",
         "",
         "### Fitness over generations (Figure 10.8)",
@@ -301,7 +301,7 @@ def evolution_section(
             "positive = Lamarckian better. Generation 1 is shared, so its difference is 0.",
             "",
             markdown_table(
-                ["budget", *(f"g{g}" for g in range(1, e["generations"] + 1)), "mean g2+"], rows
+                ["budget", *(f"g{g}" for g in range(1, e.generations + 1)), "mean g2+"], rows
             ),
             "",
             "![Figure 10.9](lamarck_fig10_9.png)",

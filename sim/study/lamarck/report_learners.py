@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from sim.study.lamarck import thesis_numbers as thesis
 from sim.study.lamarck.figures import CM, figure, p_cell
 from sim.study.lamarck.learners import SCHEME_LABELS
+from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import markdown_table, save
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult
@@ -18,16 +18,16 @@ FAMILIES = ("spider", "gecko", "snake", "baby", "listing")
 
 
 def _curves(
-    params: dict[str, Any], results: dict[str, TaskResult]
+    params: LamarckParams, results: dict[str, TaskResult]
 ) -> dict[tuple[str, str], np.ndarray]:
     """Best-so-far speed (m/s) per (robot, scheme): runs x evaluations."""
-    lp = params["learners"]
+    lp = params.part_learners()
     curves = {}
-    for robot in lp["robots"]:
-        for scheme in lp["schemes"]:
+    for robot in lp.robots:
+        for scheme in lp.schemes:
             rows = [
                 [r["best_m_s"] for r in results[f"learners/{robot}/{scheme}/run{run}"].records]
-                for run in range(lp["runs"])
+                for run in range(lp.runs)
             ]
             curves[(robot, scheme)] = np.array(rows, dtype=np.float64)
     return curves
@@ -37,12 +37,10 @@ def _thesis_p(a: str, b: str) -> float | None:
     return thesis.TABLE_8_1.get((a, b), thesis.TABLE_8_1.get((b, a)))
 
 
-def learners_section(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path
-) -> list[str]:
+def learners_section(params: LamarckParams, results: dict[str, TaskResult], out: Path) -> list[str]:
     """The report lines of part `learners` (figure written to `out`)."""
-    lp = params["learners"]
-    robots, schemes = lp["robots"], lp["schemes"]
+    lp = params.part_learners()
+    robots, schemes = lp.robots, lp.schemes
     curves = _curves(params, results)
     top = {robot: max(float(curves[(robot, s)][:, -1].max()) for s in schemes) for robot in robots}
     normalised = {
@@ -52,9 +50,9 @@ def learners_section(
     lines = [
         "## Part learners: learner-controller combinations on the ancestors (§8.3.1)",
         "",
-        f"{len(robots)} robots x {len(schemes)} schemes x {lp['runs']} runs x "
-        f"{lp['evaluations']} evaluations of {params['evaluation_s']:g} s; splines start with 4 "
-        f"control points, one more every {lp['growth_every']} evaluations. Normalised "
+        f"{len(robots)} robots x {len(schemes)} schemes x {lp.runs} runs x "
+        f"{lp.evaluations} evaluations of {params.evaluation_s:g} s; splines start with 4 "
+        f"control points, one more every {lp.growth_every} evaluations. Normalised "
         "performance = best speed as a percentage of the best final result of any scheme and "
         "run on that robot (§8.3.1).",
         "",
@@ -72,14 +70,14 @@ def learners_section(
     lines += [markdown_table(["robot", *(SCHEME_LABELS[s] for s in schemes)], rows), ""]
     if len(schemes) > 1:
         kw = kruskal_wallis(finals)
-        dunn = dunn_test(finals, params["correction"])
+        dunn = dunn_test(finals, params.correction)
         h, p_pub = thesis.KRUSKAL_8_1
         lines += [
             "### Kruskal-Wallis and Dunn's test at the last evaluation (Table 8.1)",
             "",
             f"Normalised final performance of every robot and run per scheme: Kruskal-Wallis "
             f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (thesis: H = {h}, p = {p_pub}). "
-            f"Dunn's test, {params['correction']}-corrected (thesis in brackets):",
+            f"Dunn's test, {params.correction}-corrected (thesis in brackets):",
             "",
         ]
         table = []
@@ -98,7 +96,7 @@ def learners_section(
     families = [(f, [r for r in robots if r.startswith(f)]) for f in FAMILIES]
     families = [(f, rs) for f, rs in families if rs]
     fig, axes = figure(1, len(families), 4.2 * len(families), 3.3, share=True)
-    x = np.arange(1, lp["evaluations"] + 1)
+    x = np.arange(1, lp.evaluations + 1)
     for k, (name, members) in enumerate(families):
         ax = axes[0][k]
         for scheme in schemes:

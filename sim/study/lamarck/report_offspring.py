@@ -10,6 +10,7 @@ import numpy as np
 
 from sim.study.lamarck import thesis_numbers as thesis
 from sim.study.lamarck.figures import CM, figure, linear_fit, p_cell, scatter_with_fit
+from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import markdown_table, save
 from sim.study.stats import dunn_test, kruskal_wallis, spearman
 from sim.study.tasks import TaskResult
@@ -18,16 +19,16 @@ BASELINE = "initial"
 
 
 def _learning(
-    params: dict[str, Any], results: dict[str, TaskResult]
+    params: LamarckParams, results: dict[str, TaskResult]
 ) -> tuple[list[dict[str, Any]], dict[tuple[str, str], np.ndarray], dict[str, np.ndarray]]:
     """The family (offspring only), best-so-far curves (runs x evaluations) per (robot,
     scheme) and the 5+5 retention curves per robot."""
-    op = params["offspring"]
+    op = params.part_offspring()
     first = results["offspring/run0"].summary["family"]
     offspring = [m for m in first if m["generation"] > 1]
     curves: dict[tuple[str, str], list[list[float]]] = {}
     retention: dict[str, list[list[float]]] = {}
-    for run in range(op["runs"]):
+    for run in range(op.runs):
         for record in results[f"offspring/run{run}"].records:
             if record["kind"] != "offspring":
                 continue
@@ -44,20 +45,20 @@ def _learning(
 
 
 def offspring_section(
-    params: dict[str, Any], results: dict[str, TaskResult], out: Path
+    params: LamarckParams, results: dict[str, TaskResult], out: Path
 ) -> list[str]:
     """The report lines of part `offspring` (figures written to `out`)."""
-    op = params["offspring"]
-    schemes = op["schemes"]
+    op = params.part_offspring()
+    schemes = op.schemes
     offspring, curves, retention = _learning(params, results)
-    evaluations = op["evaluations"]
+    evaluations = op.evaluations
     early = max(1, evaluations // 4)
     lines = [
         "## Part offspring: learning with inherited CPPNs (§8.3.2-8.3.3)",
         "",
-        f"Ancestors {', '.join(op['ancestors'])}; {op['generations']} generations of "
-        f"{op['per_generation']} offspring (random parents, no selection; Fig. 8.3); "
-        f"{op['runs']} runs x {evaluations} evaluations of {params['evaluation_s']:g} s per "
+        f"Ancestors {', '.join(op.ancestors)}; {op.generations} generations of "
+        f"{op.per_generation} offspring (random parents, no selection; Fig. 8.3); "
+        f"{op.runs} runs x {evaluations} evaluations of {params.evaluation_s:g} s per "
         "offspring and scheme. Offspring pass on their 5+5 learners.",
         "",
         markdown_table(
@@ -91,7 +92,7 @@ def offspring_section(
                 s: [v for m in offspring for v in normalised(m["id"], s, at)] for s in schemes
             }
             kw = kruskal_wallis(groups)
-            dunn = dunn_test(groups, params["correction"])
+            dunn = dunn_test(groups, params.correction)
             h, p_pub = thesis.KRUSKAL_8_2[label]
             row = [f"{at} ({'thesis 250' if label == 'early' else 'thesis 1000'})"]
             row.append(f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (H = {h}, p = {p_pub})")
@@ -108,7 +109,7 @@ def offspring_section(
             "",
             f"Normalised best-so-far (% of the offspring's best final value) of every offspring "
             f"and run, after a quarter of the budget and at its end; Dunn's test "
-            f"{params['correction']}-corrected against `{BASELINE}` (thesis in brackets).",
+            f"{params.correction}-corrected against `{BASELINE}` (thesis in brackets).",
             "",
             markdown_table(
                 ["evaluation", "Kruskal-Wallis"] + [s for s in schemes if s != BASELINE], rows
