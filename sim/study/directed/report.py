@@ -13,7 +13,8 @@ import numpy as np
 
 from sim.study.cpg_trials import servo_summary
 from sim.study.directed.params import SIZE_GROUPS, DirectedParams, target_label, task_id
-from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.plotting import new_figure, p_text, save
+from sim.study.report_model import markdown_table
 from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
 

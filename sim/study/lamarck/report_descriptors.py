@@ -22,7 +22,8 @@ from sim.study.lamarck.figures import (
     scatter_with_fit,
 )
 from sim.study.lamarck.params import LamarckParams
-from sim.study.plotting import markdown_table, save
+from sim.study.plotting import save
+from sim.study.report_model import markdown_table
 from sim.study.stats import mann_kendall, rank_sum, spearman
 
 

@@ -26,7 +26,8 @@ from sim.study.lamarck.report_descriptors import (
     descriptor_figures,
     descriptor_tables,
 )
-from sim.study.plotting import markdown_table, save
+from sim.study.plotting import save
+from sim.study.report_model import markdown_table
 from sim.study.stats import mean_sd, rank_sum
 from sim.study.tasks import TaskResult
 

@@ -10,7 +10,8 @@ from sim.study.lamarck import thesis_numbers as thesis
 from sim.study.lamarck.figures import CM, figure, p_cell
 from sim.study.lamarck.learners import SCHEME_LABELS
 from sim.study.lamarck.params import LamarckParams
-from sim.study.plotting import markdown_table, save
+from sim.study.plotting import save
+from sim.study.report_model import markdown_table
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult
 

@@ -11,7 +11,8 @@ import numpy as np
 from sim.study.lamarck import thesis_numbers as thesis
 from sim.study.lamarck.figures import CM, figure, linear_fit, p_cell, scatter_with_fit
 from sim.study.lamarck.params import LamarckParams
-from sim.study.plotting import markdown_table, save
+from sim.study.plotting import save
+from sim.study.report_model import markdown_table
 from sim.study.stats import dunn_test, kruskal_wallis, spearman
 from sim.study.tasks import TaskResult
 

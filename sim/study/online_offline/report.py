@@ -10,7 +10,8 @@ import numpy as np
 from sim.study.cpg_trials import servo_summary
 from sim.study.online_offline.gait_genes import GaitGenes
 from sim.study.online_offline.params import OnlineOfflineParams
-from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.plotting import new_figure, p_text, save
+from sim.study.report_model import markdown_table
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult
 

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from sim.study.plotting import markdown_table, new_figure, p_text, save
+from sim.study.plotting import new_figure, p_text, save
+from sim.study.report_model import (
+    Block,
+    Bullets,
+    Code,
+    Figure,
+    Paragraph,
+    Report,
+    Section,
+    Table,
+)
 from sim.study.rlpower import thesis_numbers as thesis
 from sim.study.rlpower.fidelity import fidelity_lines, fidelity_report
 from sim.study.rlpower.params import RLPowerParams
@@ -75,48 +86,140 @@ def epoch_diversity(
     return {k: np.array([np.nanmean(v[s]) for s in slices]) for k, v in curves.items()}
 
 
-def _design_tests(
-    params: RLPowerParams,
-    results: dict[str, TaskResult],
-    best: dict[tuple[str, str], list[float]],
-) -> list[str]:
+@dataclass(frozen=True)
+class _Bests:
+    """Every run's best speed and evaluations to it, by (robot, algorithm); blown-up runs."""
+
+    best: dict[tuple[str, str], list[float]]
+    reach: dict[tuple[str, str], list[float]]
+    broken: list[str]
+
+    @classmethod
+    def of(cls, params: RLPowerParams, results: dict[str, TaskResult]) -> _Bests:
+        bests = cls({}, {}, [])
+        for robot in params.robots:
+            for algorithm in params.algorithms:
+                for run in range(params.runs):
+                    summary = results[f"{robot}/{algorithm}/run{run}"].summary
+                    bests.best.setdefault((robot, algorithm), []).append(summary["best_cm_s"])
+                    bests.reach.setdefault((robot, algorithm), []).append(
+                        summary["evaluations_to_max"]
+                    )
+                    if summary["error"]:
+                        bests.broken.append(f"{robot}/{algorithm}/run{run}: {summary['error']}")
+        return bests
+
+
+def _table_4_3(params: RLPowerParams, best: dict[tuple[str, str], list[float]]) -> Section:
+    algorithms = params.algorithms
+    header = (
+        ["robot"] + [f"{a} mean (sd)" for a in algorithms] + [f"thesis {a}" for a in algorithms]
+    )
+    rows = []
+    for robot in params.robots:
+        row = [robot]
+        means = {a: mean_sd(best[(robot, a)]) for a in algorithms}
+        top = max(means, key=lambda a: means[a][0])
+        for a in algorithms:
+            cell = f"{means[a][0]:.2f} ({means[a][1]:.2f})"
+            row.append(f"**{cell}**" if a == top else cell)
+        for a in algorithms:
+            published = thesis.TABLE_4_3.get(robot, {}).get(a)
+            row.append(f"{published[0]:.2f}" if published else "-")
+        rows.append(row)
+    title = "Mean best speed (cm/s) and standard deviation (Table 4.3)"
+    return Section(title, (Table.of(header, rows),))
+
+
+def _table_4_1(params: RLPowerParams, best: dict[tuple[str, str], list[float]]) -> Section:
+    others = [a for a in params.algorithms if a != "A"]
+    rows = []
+    improvements: dict[str, list[float]] = {a: [] for a in others}
+    for robot in params.robots:
+        base = float(np.mean(best[(robot, "A")]))
+        row = [robot]
+        for a in others:
+            value = 100.0 * (float(np.mean(best[(robot, a)])) - base) / base if base else 0.0
+            improvements[a].append(value)
+            row.append(f"{value:+.1f}")
+        rows.append(row)
+    rows.append(["**average**"] + [f"**{np.mean(improvements[a]):+.1f}**" for a in others])
+    rows.append(
+        ["thesis average"]
+        + [
+            f"{thesis.TABLE_4_1_AVERAGE[a]:+.1f}" if a in thesis.TABLE_4_1_AVERAGE else "-"
+            for a in others
+        ]
+    )
+    title = "Improvement of the mean best speed over A, % (Table 4.1)"
+    return Section(title, (Table.of(["robot", *others], rows),))
+
+
+def _table_4_6(params: RLPowerParams, best: dict[tuple[str, str], list[float]]) -> Section:
+    robots, algorithms = params.robots, params.algorithms
+    groups = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
+    kw = kruskal_wallis(groups)
+    dunn = dunn_test(groups, params.correction)
+    text = (
+        f"Best speeds of all runs of all robots per algorithm ({len(robots) * params.runs} each): "
+        f"Kruskal-Wallis H = {kw.statistic:.2f}, p = {p_text(kw.p_value)} "
+        f"(thesis: p = {p_text(thesis.KRUSKAL_P)}). Dunn's test, {params.correction}-"
+        "corrected p values (thesis values in brackets):"
+    )
+    rows = []
+    for i, a in enumerate(algorithms[:-1]):
+        row = [f"Alg. {a}"]
+        for b in algorithms[1:]:
+            if algorithms.index(b) <= i:
+                row.append("")
+                continue
+            p_pub = thesis.TABLE_4_6.get((a, b))
+            extra = f" ({p_text(p_pub)})" if p_pub is not None else ""
+            row.append(p_text(dunn[(a, b)]) + extra)
+        rows.append(row)
+    table = Table.of(["", *(f"Alg. {b}" for b in algorithms[1:])], rows)
+    return Section("Kruskal-Wallis and Dunn's test (Table 4.6)", (Paragraph(text), table))
+
+
+def _design_tests(params: RLPowerParams, best: dict[tuple[str, str], list[float]]) -> Section:
     """Friedman over robots and paired signed-rank tests on the common-random-number pairs."""
-    robots, algorithms, runs = params.robots, params.algorithms, params.runs
+    robots, algorithms = params.robots, params.algorithms
     blocks = [[float(np.mean(best[(robot, a)])) for a in algorithms] for robot in robots]
     fried = friedman(blocks)
     # One pair per robot and run: the algorithms of a run share its seed (same initial
     # policy and noise stream).
     paired = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
     tests = paired_signed_ranks(paired, params.correction)
-    lines = [
-        "## Tests that respect the design",
-        "",
+    text = (
         "The thesis pooled all runs of all robots per algorithm (Kruskal-Wallis above), but "
         "the runs are blocked by robot and, here, paired by seed. Friedman's test over the "
         f"{len(robots)} robots (each robot's mean best speed per algorithm): "
         f"chi-square = {fried.statistic:.2f}, p = {p_text(fried.p_value)}. Wilcoxon's "
-        f"signed-rank test on the {len(robots) * runs} (robot, run) pairs, "
-        f"{params.correction}-corrected, and the median of the differences (cm/s):",
-        "",
-    ]
+        f"signed-rank test on the {len(robots) * params.runs} (robot, run) pairs, "
+        f"{params.correction}-corrected, and the median of the differences (cm/s):"
+    )
     rows = []
     for (a, b), test in tests.items():
         differences = np.subtract(paired[b], paired[a])
         rows.append([f"{a} vs {b}", f"{float(np.median(differences)):+.3f}", p_text(test.p_value)])
-    lines += [markdown_table(["pair", "median (second - first)", "p"], rows), ""]
+    content: list[Block] = [
+        Paragraph(text),
+        Table.of(["pair", "median (second - first)", "p"], rows),
+    ]
     if "A" in algorithms and "D" in algorithms:
         test = tests[("A", "D")]
         better = float(np.median(np.subtract(paired["D"], paired["A"]))) > 0.0
         verdict = "D beats A" if test.p_value < ALPHA and better else "no significant D > A"
-        lines += [
-            f"Verdict on ch. 4's headline (D, both extensions, beats the original A): "
-            f"**{verdict}** (paired p = {p_text(test.p_value)}, alpha = {ALPHA}).",
-            "",
-        ]
-    return lines
+        content.append(
+            Paragraph(
+                f"Verdict on ch. 4's headline (D, both extensions, beats the original A): "
+                f"**{verdict}** (paired p = {p_text(test.p_value)}, alpha = {ALPHA})."
+            )
+        )
+    return Section("Tests that respect the design", tuple(content))
 
 
-def _plausibility_section(params: RLPowerParams, results: dict[str, TaskResult]) -> list[str]:
+def _plausibility_section(params: RLPowerParams, results: dict[str, TaskResult]) -> Section | None:
     """How physical the evaluated gaits were, per algorithm (sim.plausibility)."""
     keys = ("airborne_fraction", "max_core_height_m", "max_overshoot_deg", "slip_fraction")
     rows = []
@@ -141,7 +244,7 @@ def _plausibility_section(params: RLPowerParams, results: dict[str, TaskResult])
             ]
         )
     if not rows:
-        return []
+        return None
     header = [
         "algorithm",
         "mean airborne fraction",
@@ -150,125 +253,12 @@ def _plausibility_section(params: RLPowerParams, results: dict[str, TaskResult])
         "mean slip fraction",
         "evaluations",
     ]
-    return [
-        "## Plausibility of the evaluated gaits (sim.plausibility)",
-        "",
-        markdown_table(header, rows),
-        "",
-    ]
+    title = "Plausibility of the evaluated gaits (sim.plausibility)"
+    return Section(title, (Table.of(header, rows),))
 
 
-def write_rlpower_report(
-    params: RLPowerParams, results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """report.md, rlpower_fig4_2.png and rlpower_fig4_3.png in `out`."""
-    out.mkdir(parents=True, exist_ok=True)
-    robots, algorithms, runs = params.robots, params.algorithms, params.runs
-    best: dict[tuple[str, str], list[float]] = {}
-    reach: dict[tuple[str, str], list[float]] = {}
-    broken = []
-    for robot in robots:
-        for algorithm in algorithms:
-            for run in range(runs):
-                summary = results[f"{robot}/{algorithm}/run{run}"].summary
-                best.setdefault((robot, algorithm), []).append(summary["best_cm_s"])
-                reach.setdefault((robot, algorithm), []).append(summary["evaluations_to_max"])
-                if summary["error"]:
-                    broken.append(f"{robot}/{algorithm}/run{run}: {summary['error']}")
-
-    cpu_s = sum(r.wall_s for r in results.values())
-    lines = [
-        "# RL PoWER variants A-D in the twin (thesis ch. 4)",
-        "",
-        f"Made by `{command}`." if command else "",
-        "",
-        f"{len(robots)} robots x {len(algorithms)} algorithms x {runs} runs x "
-        f"{params.evaluations} online evaluations of {params.evaluation_s:g} s "
-        f"(RL PoWER settings {params.rlpower}, direct-brain path, plane world, no reset).",
-        "",
-        f"Servo model: `{params.servo}` (sim.servo_models); gait period "
-        f"{params.gait_period_s:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
-        f"task time ({cpu_s / max(len(results), 1):.0f} s per task).",
-        "",
-        "## Mean best speed (cm/s) and standard deviation (Table 4.3)",
-        "",
-    ]
-    header = (
-        ["robot"] + [f"{a} mean (sd)" for a in algorithms] + [f"thesis {a}" for a in algorithms]
-    )
-    rows = []
-    for robot in robots:
-        row = [robot]
-        means = {a: mean_sd(best[(robot, a)]) for a in algorithms}
-        top = max(means, key=lambda a: means[a][0])
-        for a in algorithms:
-            cell = f"{means[a][0]:.2f} ({means[a][1]:.2f})"
-            row.append(f"**{cell}**" if a == top else cell)
-        for a in algorithms:
-            published = thesis.TABLE_4_3.get(robot, {}).get(a)
-            row.append(f"{published[0]:.2f}" if published else "-")
-        rows.append(row)
-    lines += [markdown_table(header, rows), ""]
-
-    if "A" in algorithms:
-        others = [a for a in algorithms if a != "A"]
-        lines += ["## Improvement of the mean best speed over A, % (Table 4.1)", ""]
-        rows = []
-        improvements: dict[str, list[float]] = {a: [] for a in others}
-        for robot in robots:
-            base = float(np.mean(best[(robot, "A")]))
-            row = [robot]
-            for a in others:
-                value = 100.0 * (float(np.mean(best[(robot, a)])) - base) / base if base else 0.0
-                improvements[a].append(value)
-                row.append(f"{value:+.1f}")
-            rows.append(row)
-        rows.append(["**average**"] + [f"**{np.mean(improvements[a]):+.1f}**" for a in others])
-        rows.append(
-            ["thesis average"]
-            + [
-                f"{thesis.TABLE_4_1_AVERAGE[a]:+.1f}" if a in thesis.TABLE_4_1_AVERAGE else "-"
-                for a in others
-            ]
-        )
-        lines += [markdown_table(["robot", *others], rows), ""]
-
-    groups = {a: [v for r in robots for v in best[(r, a)]] for a in algorithms}
-    if len(algorithms) > 1:
-        kw = kruskal_wallis(groups)
-        dunn = dunn_test(groups, params.correction)
-        lines += [
-            "## Kruskal-Wallis and Dunn's test (Table 4.6)",
-            "",
-            f"Best speeds of all runs of all robots per algorithm ({len(robots) * runs} each): "
-            f"Kruskal-Wallis H = {kw.statistic:.2f}, p = {p_text(kw.p_value)} "
-            f"(thesis: p = {p_text(thesis.KRUSKAL_P)}). Dunn's test, {params.correction}-"
-            "corrected p values (thesis values in brackets):",
-            "",
-        ]
-        rows = []
-        for i, a in enumerate(algorithms[:-1]):
-            row = [f"Alg. {a}"]
-            for b in algorithms[1:]:
-                if algorithms.index(b) <= i:
-                    row.append("")
-                    continue
-                p_pub = thesis.TABLE_4_6.get((a, b))
-                extra = f" ({p_text(p_pub)})" if p_pub is not None else ""
-                row.append(p_text(dunn[(a, b)]) + extra)
-            rows.append(row)
-        lines += [markdown_table(["", *(f"Alg. {b}" for b in algorithms[1:])], rows), ""]
-
-    if len(algorithms) > 2:
-        lines += _design_tests(params, results, best)
-    lines += _plausibility_section(params, results)
-    if "A" in algorithms and all(r in thesis.TABLE_4_3 for r in robots):
-        report = fidelity_report(robots, results, params.evaluations)
-        lines += ["## The twin's algorithm A next to Table 4.3 (`sim fidelity`)", "", "```"]
-        lines += fidelity_lines(report, params.servo, params.gait_period_s)
-        lines += ["```", ""]
-
-    lines += ["## Evaluations until the maximum speed was reached (Table 4.5)", ""]
+def _table_4_5(params: RLPowerParams, reach: dict[tuple[str, str], list[float]]) -> Section:
+    robots, algorithms = params.robots, params.algorithms
     rows = [[robot] + [f"{np.mean(reach[(robot, a)]):.1f}" for a in algorithms] for robot in robots]
     rows.append(
         ["**average**"]
@@ -281,8 +271,12 @@ def write_rlpower_report(
             for a in algorithms
         ]
     )
-    lines += [markdown_table(["robot", *algorithms], rows), ""]
+    title = "Evaluations until the maximum speed was reached (Table 4.5)"
+    return Section(title, (Table.of(["robot", *algorithms], rows),))
 
+
+def _figures(params: RLPowerParams, results: dict[str, TaskResult], out: Path) -> list[Section]:
+    """Figures 4.2 and 4.3, drawn into `out`."""
     x = np.arange(1, params.evaluations + 1)
     _grid_figure(
         params,
@@ -300,19 +294,52 @@ def write_rlpower_report(
         "epoch",
         out / "rlpower_fig4_3.png",
     )
-    lines += [
-        "## Mean best speed over evaluations (Figure 4.2)",
-        "",
-        "![Figure 4.2](rlpower_fig4_2.png)",
-        "",
-        f"## Control-point diversity per epoch (Figure 4.3; {params.epochs} equal epochs)",
-        "",
-        "![Figure 4.3](rlpower_fig4_3.png)",
-        "",
+    return [
+        Section(
+            "Mean best speed over evaluations (Figure 4.2)",
+            (Figure("Figure 4.2", "rlpower_fig4_2.png"),),
+        ),
+        Section(
+            f"Control-point diversity per epoch (Figure 4.3; {params.epochs} equal epochs)",
+            (Figure("Figure 4.3", "rlpower_fig4_3.png"),),
+        ),
     ]
-    if broken:
-        lines += ["## Runs stopped by a physics blow-up (best so far counted)", ""]
-        lines += [f"- {b}" for b in broken] + [""]
-    path = out / "report.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
-    return path
+
+
+def write_rlpower_report(
+    params: RLPowerParams, results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md, rlpower_fig4_2.png and rlpower_fig4_3.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    robots, algorithms = params.robots, params.algorithms
+    bests = _Bests.of(params, results)
+    cpu_s = sum(r.wall_s for r in results.values())
+    blocks: list[Block | None] = [
+        Paragraph(f"Made by `{command}`." if command else ""),
+        Paragraph(
+            f"{len(robots)} robots x {len(algorithms)} algorithms x {params.runs} runs x "
+            f"{params.evaluations} online evaluations of {params.evaluation_s:g} s "
+            f"(RL PoWER settings {params.rlpower}, direct-brain path, plane world, no reset)."
+        ),
+        Paragraph(
+            f"Servo model: `{params.servo}` (sim.servo_models); gait period "
+            f"{params.gait_period_s:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
+            f"task time ({cpu_s / max(len(results), 1):.0f} s per task)."
+        ),
+        _table_4_3(params, bests.best),
+        _table_4_1(params, bests.best) if "A" in algorithms else None,
+        _table_4_6(params, bests.best) if len(algorithms) > 1 else None,
+        _design_tests(params, bests.best) if len(algorithms) > 2 else None,
+        _plausibility_section(params, results),
+    ]
+    if "A" in algorithms and all(r in thesis.TABLE_4_3 for r in robots):
+        report = fidelity_report(robots, results, params.evaluations)
+        lines = fidelity_lines(report, params.servo, params.gait_period_s)
+        title = "The twin's algorithm A next to Table 4.3 (`sim fidelity`)"
+        blocks.append(Section(title, (Code(tuple(lines)),)))
+    blocks += [_table_4_5(params, bests.reach), *_figures(params, results, out)]
+    if bests.broken:
+        title = "Runs stopped by a physics blow-up (best so far counted)"
+        blocks.append(Section(title, (Bullets(tuple(bests.broken)),)))
+    title = "RL PoWER variants A-D in the twin (thesis ch. 4)"
+    return Report(title, tuple(b for b in blocks if b is not None)).write(out)

@@ -15,7 +15,8 @@ from genome.geometry import poses
 from genome.parts import PartType
 from genome.tree_distance import tree_edit_distance
 from sim.study.cpg_trials import servo_summary
-from sim.study.plotting import markdown_table, p_text, save
+from sim.study.plotting import p_text, save
+from sim.study.report_model import markdown_table
 from sim.study.swap.matrices import (
     FloatArray,
     SwapMatrices,
