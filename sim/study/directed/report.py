@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -14,9 +15,11 @@ import numpy as np
 from sim.study.cpg_trials import servo_summary
 from sim.study.directed.params import SIZE_GROUPS, DirectedParams, target_label, task_id
 from sim.study.plotting import new_figure, p_text, save
-from sim.study.report_model import markdown_table
+from sim.study.report_model import Block, Figure, Paragraph, Report, Section, Table
 from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
+
+Summaries = dict[tuple[str, float], list[dict[str, Any]]]  # (robot, target) -> runs
 
 SHAPES = ("spider", "gecko", "baby")
 # §6.4 gives no table of numbers for ch. 6, only these findings (Figures 6.4 and 6.5).
@@ -52,9 +55,7 @@ def _number(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
-def _summaries(
-    params: DirectedParams, results: dict[str, TaskResult]
-) -> dict[tuple[str, float], list[dict[str, Any]]]:
+def _summaries(params: DirectedParams, results: dict[str, TaskResult]) -> Summaries:
     """The run summaries of each (robot, target)."""
     return {
         (robot, target): [
@@ -147,9 +148,7 @@ def _curves_figure(
     _robot_grid(params, draw, path, (3.6, 2.8))
 
 
-def _trajectory_figure(
-    params: DirectedParams, summaries: dict[tuple[str, float], list[dict[str, Any]]], path: Path
-) -> None:
+def _trajectory_figure(params: DirectedParams, summaries: Summaries, path: Path) -> None:
     colours = _colours(params.targets_deg)
     points = [(0.0, 0.0)]
     for runs in summaries.values():
@@ -197,7 +196,7 @@ def _trajectory_figure(
 
 def _group_values(
     params: DirectedParams,
-    summaries: dict[tuple[str, float], list[dict[str, Any]]],
+    summaries: Summaries,
     value: Callable[[dict[str, Any]], float],
 ) -> dict[str, list[float]]:
     """Every run's value per size group present."""
@@ -233,102 +232,119 @@ def _group_finding(
     return text
 
 
-def write_directed_report(
-    params: DirectedParams, results: dict[str, TaskResult], out: Path, command: str
-) -> Path:
-    """report.md, directed_fig6_4.png, directed_best_deviation.png, directed_fitness.png and
-    directed_fig6_5.png in `out`."""
-    out.mkdir(parents=True, exist_ok=True)
+def _intro(params: DirectedParams, summaries: Summaries, command: str) -> list[Block]:
     robots, targets, runs = params.robots, params.targets_deg, params.runs
-    summaries = _summaries(params, results)
     evaluations = sum(s["evaluations"] for group in summaries.values() for s in group)
     invalid = sum(s["invalid"] for group in summaries.values() for s in group)
     per_run = next(iter(summaries.values()))[0]["evaluations"]
-    lines = [
-        "# Directed locomotion with HyperNEAT-evolved CPGs in the twin (thesis ch. 6)",
-        "",
-        f"Made by `{command}`." if command else "",
-        "",
-        f"Servo model: {servo_summary(params.servo)}. Gait: the CPG each CPPN writes "
-        "(no fixed gait period).",
-        "",
-        f"{len(robots)} robots x {len(targets)} targets "
-        f"({', '.join(target_label(t) + '°' for t in targets)}; counter-clockwise from the "
-        f"start heading, negative = to the robot's right) x {runs} run(s); HyperNEAT with "
-        f"population {params.population} for {params.generations} generations "
-        f"({per_run} evaluations per run, {evaluations} in all, {invalid} invalid), "
-        f"{params.evaluation_s:g} s evaluations after a {params.settle_s:g} s settle, "
-        f"fitness eq. 6.5 (f_p = 0.01), HyperNEAT settings "
-        f"{params.hyperneat or 'of Table 10.2'} (mutation 0.8). "
-        "Isolated trials (fresh plane world per evaluation, direct-brain path). Differences "
-        "from Table 6.2: binary tournaments instead of size 4, and 10 % elites are not "
-        "evaluated again (P + (G - 1)(P - elites) evaluations instead of G x P). All values "
-        f"are mean ± sd over the runs.",
-        "",
+    return [
+        Paragraph(f"Made by `{command}`." if command else ""),
+        Paragraph(
+            f"Servo model: {servo_summary(params.servo)}. Gait: the CPG each CPPN writes "
+            "(no fixed gait period)."
+        ),
+        Paragraph(
+            f"{len(robots)} robots x {len(targets)} targets "
+            f"({', '.join(target_label(t) + '°' for t in targets)}; counter-clockwise from the "
+            f"start heading, negative = to the robot's right) x {runs} run(s); HyperNEAT with "
+            f"population {params.population} for {params.generations} generations "
+            f"({per_run} evaluations per run, {evaluations} in all, {invalid} invalid), "
+            f"{params.evaluation_s:g} s evaluations after a {params.settle_s:g} s settle, "
+            f"fitness eq. 6.5 (f_p = 0.01), HyperNEAT settings "
+            f"{params.hyperneat or 'of Table 10.2'} (mutation 0.8). "
+            "Isolated trials (fresh plane world per evaluation, direct-brain path). Differences "
+            "from Table 6.2: binary tournaments instead of size 4, and 10 % elites are not "
+            "evaluated again (P + (G - 1)(P - elites) evaluations instead of G x P). All values "
+            f"are mean ± sd over the runs."
+        ),
     ]
 
-    def matrix(value: Callable[[dict[str, Any]], float], digits: int) -> str:
+
+def _matrices(params: DirectedParams, summaries: Summaries) -> list[Section]:
+    """Robot x target tables of the runs' best controllers and final populations."""
+    targets = params.targets_deg
+
+    def matrix(title: str, value: Callable[[dict[str, Any]], float], digits: int) -> Section:
         header = ["robot", *(f"{target_label(t)}°" for t in targets)]
         rows = [
             [robot, *(_cell([value(s) for s in summaries[(robot, t)]], digits) for t in targets)]
-            for robot in robots
+            for robot in params.robots
         ]
-        return markdown_table(header, rows)
+        return Section(title, (Table.of(header, rows),))
 
-    lines += [
-        "## Best controller of each run: fitness (eq. 6.5)",
-        "",
-        matrix(lambda s: _number(s["best_fitness"]), 4),
-        "",
-        "## Best controller of each run: deviation delta from the target (eq. 6.1, degrees)",
-        "",
-        matrix(lambda s: _best(s, "deviation_deg"), 1),
-        "",
-        "## Best controller of each run: distance along the target (distProjection, m)",
-        "",
-        matrix(lambda s: _best(s, "projection_m"), 3),
-        "",
-        "## Population's mean deviation in the last generation (degrees)",
-        "",
-        matrix(lambda s: _number(s["final_mean_deviation_deg"]), 1),
-        "",
+    return [
+        matrix(
+            "Best controller of each run: fitness (eq. 6.5)",
+            lambda s: _number(s["best_fitness"]),
+            4,
+        ),
+        matrix(
+            "Best controller of each run: deviation delta from the target (eq. 6.1, degrees)",
+            lambda s: _best(s, "deviation_deg"),
+            1,
+        ),
+        matrix(
+            "Best controller of each run: distance along the target (distProjection, m)",
+            lambda s: _best(s, "projection_m"),
+            3,
+        ),
+        matrix(
+            "Population's mean deviation in the last generation (degrees)",
+            lambda s: _number(s["final_mean_deviation_deg"]),
+            1,
+        ),
     ]
 
-    fitness_groups = _group_values(params, summaries, lambda s: _number(s["best_fitness"]))
-    deviation_groups = _group_values(
-        params, summaries, lambda s: _number(s["final_mean_deviation_deg"])
-    )
-    speed_groups = _group_values(params, summaries, lambda s: _number(s["best_speed_m_s"]))
-    best_deviation_groups = _group_values(params, summaries, lambda s: _best(s, "deviation_deg"))
+
+@dataclass(frozen=True)
+class _Groups:
+    """Per size group, over all targets and runs: the values the size-group table compares."""
+
+    fitness: dict[str, list[float]]
+    deviation: dict[str, list[float]]  # the final population's mean delta
+    speed: dict[str, list[float]]
+    best_deviation: dict[str, list[float]]
+
+    @classmethod
+    def of(cls, params: DirectedParams, summaries: Summaries) -> _Groups:
+        return cls(
+            _group_values(params, summaries, lambda s: _number(s["best_fitness"])),
+            _group_values(params, summaries, lambda s: _number(s["final_mean_deviation_deg"])),
+            _group_values(params, summaries, lambda s: _number(s["best_speed_m_s"])),
+            _group_values(params, summaries, lambda s: _best(s, "deviation_deg")),
+        )
+
+
+def _size_groups(params: DirectedParams, groups: _Groups) -> Section:
     rows = []
-    for group in fitness_groups:
+    for group in groups.fitness:
         rows.append(
             [
                 group,
-                ", ".join(r for r in robots if r in SIZE_GROUPS[group]),
-                _cell(fitness_groups[group], 4),
-                _cell(best_deviation_groups.get(group, []), 1),
-                _cell([100.0 * v for v in speed_groups.get(group, [])], 2),
-                _cell(deviation_groups.get(group, []), 1),
+                ", ".join(r for r in params.robots if r in SIZE_GROUPS[group]),
+                _cell(groups.fitness[group], 4),
+                _cell(groups.best_deviation.get(group, []), 1),
+                _cell([100.0 * v for v in groups.speed.get(group, [])], 2),
+                _cell(groups.deviation.get(group, []), 1),
             ]
         )
-    lines += [
-        "## Size groups (all targets and runs pooled)",
-        "",
-        markdown_table(
-            [
-                "size",
-                "robots",
-                "best fitness",
-                "best's delta (°)",
-                "best's speed along target (cm/s)",
-                "final population delta (°)",
-            ],
-            rows,
-        ),
-        "",
+    header = [
+        "size",
+        "robots",
+        "best fitness",
+        "best's delta (°)",
+        "best's speed along target (cm/s)",
+        "final population delta (°)",
     ]
+    return Section("Size groups (all targets and runs pooled)", (Table.of(header, rows),))
 
+
+def _findings(
+    params: DirectedParams, results: dict[str, TaskResult], summaries: Summaries, groups: _Groups
+) -> Section:
+    """The stated findings of §6.4 next to this run's numbers."""
+    robots, targets = params.robots, params.targets_deg
+    fitness_groups, deviation_groups, speed_groups = groups.fitness, groups.deviation, groups.speed
     # First and last quarter of the generations (at least one each), means over runs.
     quarter = max(1, params.generations // 4)
     decreasing = []
@@ -406,15 +422,19 @@ def write_directed_report(
             ),
         ),
     ]
-    lines += [
-        "## The thesis's findings (§6.4) and ours",
-        "",
-        "Chapter 6 publishes no table of numbers; these are its stated findings.",
-        "",
-        markdown_table(["thesis (60 s, 20 x 300, 5 runs)", "this run"], findings),
-        "",
-    ]
+    return Section(
+        "The thesis's findings (§6.4) and ours",
+        (
+            Paragraph("Chapter 6 publishes no table of numbers; these are its stated findings."),
+            Table.of(["thesis (60 s, 20 x 300, 5 runs)", "this run"], findings),
+        ),
+    )
 
+
+def _figures(
+    params: DirectedParams, results: dict[str, TaskResult], summaries: Summaries, out: Path
+) -> list[Section]:
+    """Figures 6.4, 6.5 and the best-so-far curves, drawn into `out`."""
     _curves_figure(
         params,
         results,
@@ -433,32 +453,52 @@ def write_directed_report(
         params, results, "champion_fitness", "best fitness so far", out / "directed_fitness.png"
     )
     _trajectory_figure(params, summaries, out / "directed_fig6_5.png")
-    lines += [
-        "## Deviation over generations (Figure 6.4)",
-        "",
-        f"Mean delta of the {params.population} controllers of each generation (elites "
-        "included), averaged over the runs; one colour per target. Random directions "
-        "average 90°.",
-        "",
-        "![Figure 6.4](directed_fig6_4.png)",
-        "",
-        "The best-so-far controller's delta (mean over runs):",
-        "",
-        "![best controller's deviation](directed_best_deviation.png)",
-        "",
-        "## Best fitness over generations (the curves §6.4 omits)",
-        "",
-        "![best fitness](directed_fitness.png)",
-        "",
-        "## Best trajectories (Figure 6.5)",
-        "",
-        f"The best controller's trajectory of the best {min(TRAJECTORIES_SHOWN, runs)} runs per "
-        "robot and target (core position after the settle, from the origin); dashed: the "
-        "target directions.",
-        "",
-        "![Figure 6.5](directed_fig6_5.png)",
-        "",
+    return [
+        Section(
+            "Deviation over generations (Figure 6.4)",
+            (
+                Paragraph(
+                    f"Mean delta of the {params.population} controllers of each generation "
+                    "(elites included), averaged over the runs; one colour per target. Random "
+                    "directions average 90°."
+                ),
+                Figure("Figure 6.4", "directed_fig6_4.png"),
+                Paragraph("The best-so-far controller's delta (mean over runs):"),
+                Figure("best controller's deviation", "directed_best_deviation.png"),
+            ),
+        ),
+        Section(
+            "Best fitness over generations (the curves §6.4 omits)",
+            (Figure("best fitness", "directed_fitness.png"),),
+        ),
+        Section(
+            "Best trajectories (Figure 6.5)",
+            (
+                Paragraph(
+                    f"The best controller's trajectory of the best "
+                    f"{min(TRAJECTORIES_SHOWN, params.runs)} runs per robot and target (core "
+                    "position after the settle, from the origin); dashed: the target directions."
+                ),
+                Figure("Figure 6.5", "directed_fig6_5.png"),
+            ),
+        ),
     ]
-    path = out / "report.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
-    return path
+
+
+def write_directed_report(
+    params: DirectedParams, results: dict[str, TaskResult], out: Path, command: str
+) -> Path:
+    """report.md, directed_fig6_4.png, directed_best_deviation.png, directed_fitness.png and
+    directed_fig6_5.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = _summaries(params, results)
+    groups = _Groups.of(params, summaries)
+    blocks = [
+        *_intro(params, summaries, command),
+        *_matrices(params, summaries),
+        _size_groups(params, groups),
+        _findings(params, results, summaries, groups),
+        *_figures(params, results, summaries, out),
+    ]
+    title = "Directed locomotion with HyperNEAT-evolved CPGs in the twin (thesis ch. 6)"
+    return Report(title, tuple(blocks)).write(out)
