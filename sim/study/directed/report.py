@@ -13,15 +13,20 @@ from typing import Any
 import numpy as np
 
 from sim.study.cpg_trials import servo_summary
+from sim.study.directed.figures import (
+    TRAJECTORIES_SHOWN,
+    Summaries,
+    curves_figure,
+    generation_curve,
+    number,
+    trajectory_figure,
+)
 from sim.study.directed.params import SIZE_GROUPS, DirectedParams, target_label, task_id
-from sim.study.plotting import new_figure, p_text, save
+from sim.study.plotting import p_text
 from sim.study.report_model import Block, Figure, Paragraph, Report, Section, Table
 from sim.study.stats import kruskal_wallis, mean_sd
 from sim.study.tasks import TaskResult
 
-Summaries = dict[tuple[str, float], list[dict[str, Any]]]  # (robot, target) -> runs
-
-SHAPES = ("spider", "gecko", "baby")
 # §6.4 gives no table of numbers for ch. 6, only these findings (Figures 6.4 and 6.5).
 THESIS_FINDINGS = {
     "fitness": "the controllers of small robots have the highest average fitness; medium and "
@@ -33,7 +38,6 @@ THESIS_FINDINGS = {
     "other robots'",
     "speed": "small robots have the best trajectories in speed, then medium, then large",
 }
-TRAJECTORIES_SHOWN = 3  # Figure 6.5: the best three trajectories per robot and direction
 
 
 def _mean_sd(values: Sequence[float]) -> tuple[float, float]:
@@ -51,10 +55,6 @@ def _cell(values: Sequence[float], digits: int) -> str:
     return f"{mean:.{digits}f} ± {sd:.{digits}f}"
 
 
-def _number(value: Any) -> float:
-    return math.nan if value is None else float(value)
-
-
 def _summaries(params: DirectedParams, results: dict[str, TaskResult]) -> Summaries:
     """The run summaries of each (robot, target)."""
     return {
@@ -68,130 +68,7 @@ def _summaries(params: DirectedParams, results: dict[str, TaskResult]) -> Summar
 
 def _best(summary: dict[str, Any], key: str) -> float:
     best = summary.get("best")
-    return math.nan if best is None else _number(best.get(key))
-
-
-def _curve(
-    params: DirectedParams, results: dict[str, TaskResult], robot: str, target: float, key: str
-) -> np.ndarray:
-    """Mean over runs of a per-generation value (NaN where no run has one)."""
-    table = np.full((params.runs, params.generations), np.nan)
-    for run in range(params.runs):
-        for record in results[task_id(robot, target, run)].records:
-            table[run, record["generation"]] = _number(record.get(key))
-    with np.errstate(all="ignore"):
-        counts = np.sum(~np.isnan(table), axis=0)
-        sums = np.nansum(table, axis=0)
-        return np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
-
-
-def _layout(robots: Sequence[str]) -> tuple[list[str], list[str], dict[str, tuple[int, int]]]:
-    """Panel grid: rows = size groups present, columns = shapes present (as Figure 6.1)."""
-    groups = [g for g, members in SIZE_GROUPS.items() if any(r in members for r in robots)]
-    shapes = [s for s in SHAPES if any(r.startswith(s) for r in robots)]
-    where = {}
-    for robot in robots:
-        group = next(g for g, members in SIZE_GROUPS.items() if robot in members)
-        shape = next(s for s in SHAPES if robot.startswith(s))
-        where[robot] = (groups.index(group), shapes.index(shape))
-    return groups, shapes, where
-
-
-def _colours(targets: Sequence[float]) -> dict[float, Any]:
-    import matplotlib
-
-    palette = matplotlib.colormaps["viridis"]
-    n = len(targets)
-    return {t: palette(i / max(n - 1, 1) * 0.9) for i, t in enumerate(sorted(targets))}
-
-
-def _robot_grid(
-    params: DirectedParams,
-    draw: Callable[[Any, str], None],
-    path: Path,
-    size: tuple[float, float],
-) -> None:
-    """One panel per robot (`draw(ax, robot)`), empty grid cells hidden."""
-    robots = params.robots
-    groups, shapes, where = _layout(robots)
-    width, height = size[0] * len(shapes), size[1] * len(groups)
-    figure, axes = new_figure(len(groups), len(shapes), width, height)
-    used = set()
-    for robot in robots:
-        row, column = where[robot]
-        used.add((row, column))
-        ax = axes[row][column]
-        draw(ax, robot)
-        ax.set_title(f"{robot} ({groups[row]})", fontsize=9)
-        ax.grid(alpha=0.3)
-    for row in range(len(groups)):
-        for column in range(len(shapes)):
-            if (row, column) not in used:
-                axes[row][column].axis("off")
-    save(figure, path)
-
-
-def _curves_figure(
-    params: DirectedParams, results: dict[str, TaskResult], key: str, ylabel: str, path: Path
-) -> None:
-    colours = _colours(params.targets_deg)
-    x = np.arange(params.generations)
-
-    def draw(ax: Any, robot: str) -> None:
-        for target in params.targets_deg:
-            y = _curve(params, results, robot, target, key)
-            ax.plot(x, y, color=colours[target], label=f"{target_label(target)}°")
-        ax.set_xlabel("generation")
-        ax.set_ylabel(ylabel)
-        ax.legend(fontsize=7, title="target", title_fontsize=7)
-
-    _robot_grid(params, draw, path, (3.6, 2.8))
-
-
-def _trajectory_figure(params: DirectedParams, summaries: Summaries, path: Path) -> None:
-    colours = _colours(params.targets_deg)
-    points = [(0.0, 0.0)]
-    for runs in summaries.values():
-        for summary in runs:
-            trajectory = summary.get("trajectory")
-            if trajectory:
-                points += [(float(x), float(y)) for x, y in trajectory["xy"]]
-    reach = max(0.05, max(math.hypot(x, y) for x, y in points))
-    for target in params.targets_deg:
-        angle = math.radians(target)
-        points.append((reach * math.cos(angle), reach * math.sin(angle)))
-    xs, ys = [x for x, _ in points], [y for _, y in points]
-    pad = 0.08 * reach
-    limits = ((min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad))
-
-    def draw(ax: Any, robot: str) -> None:
-        for target in params.targets_deg:
-            colour = colours[target]
-            angle = math.radians(target)
-            ax.plot(
-                [0.0, reach * math.cos(angle)],
-                [0.0, reach * math.sin(angle)],
-                color=colour,
-                linestyle="--",
-                linewidth=0.8,
-            )
-            ranked = sorted(
-                (s for s in summaries[(robot, target)] if s.get("trajectory")),
-                key=lambda s: -float(s["best_fitness"]),
-            )
-            for rank, summary in enumerate(ranked[:TRAJECTORIES_SHOWN]):
-                xy = np.asarray(summary["trajectory"]["xy"], dtype=np.float64)
-                label = f"{target_label(target)}°" if rank == 0 else None
-                ax.plot(xy[:, 0], xy[:, 1], color=colour, marker=".", markersize=2, label=label)
-        ax.plot([0.0], [0.0], "k+")
-        ax.set_xlim(*limits[0])
-        ax.set_ylim(*limits[1])
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.legend(fontsize=7, title="target", title_fontsize=7)
-
-    _robot_grid(params, draw, path, (3.6, 3.6))
+    return math.nan if best is None else number(best.get(key))
 
 
 def _group_values(
@@ -275,7 +152,7 @@ def _matrices(params: DirectedParams, summaries: Summaries) -> list[Section]:
     return [
         matrix(
             "Best controller of each run: fitness (eq. 6.5)",
-            lambda s: _number(s["best_fitness"]),
+            lambda s: number(s["best_fitness"]),
             4,
         ),
         matrix(
@@ -290,7 +167,7 @@ def _matrices(params: DirectedParams, summaries: Summaries) -> list[Section]:
         ),
         matrix(
             "Population's mean deviation in the last generation (degrees)",
-            lambda s: _number(s["final_mean_deviation_deg"]),
+            lambda s: number(s["final_mean_deviation_deg"]),
             1,
         ),
     ]
@@ -308,9 +185,9 @@ class _Groups:
     @classmethod
     def of(cls, params: DirectedParams, summaries: Summaries) -> _Groups:
         return cls(
-            _group_values(params, summaries, lambda s: _number(s["best_fitness"])),
-            _group_values(params, summaries, lambda s: _number(s["final_mean_deviation_deg"])),
-            _group_values(params, summaries, lambda s: _number(s["best_speed_m_s"])),
+            _group_values(params, summaries, lambda s: number(s["best_fitness"])),
+            _group_values(params, summaries, lambda s: number(s["final_mean_deviation_deg"])),
+            _group_values(params, summaries, lambda s: number(s["best_speed_m_s"])),
             _group_values(params, summaries, lambda s: _best(s, "deviation_deg")),
         )
 
@@ -351,7 +228,7 @@ def _findings(
     first_deltas, last_deltas = [], []
     for robot in robots:
         for target in targets:
-            curve = _curve(params, results, robot, target, "mean_deviation_deg")
+            curve = generation_curve(params, results, robot, target, "mean_deviation_deg")
             early, late = curve[:quarter], curve[-quarter:]
             if params.generations >= 2 and not (np.isnan(early).all() or np.isnan(late).all()):
                 first_deltas.append(float(np.nanmean(early)))
@@ -368,7 +245,7 @@ def _findings(
     speeds = {
         robot: float(
             np.nanmean(
-                [_number(s["best_speed_m_s"]) for t in targets for s in summaries[(robot, t)]]
+                [number(s["best_speed_m_s"]) for t in targets for s in summaries[(robot, t)]]
             )
         )
         for robot in robots
@@ -435,24 +312,24 @@ def _figures(
     params: DirectedParams, results: dict[str, TaskResult], summaries: Summaries, out: Path
 ) -> list[Section]:
     """Figures 6.4, 6.5 and the best-so-far curves, drawn into `out`."""
-    _curves_figure(
+    curves_figure(
         params,
         results,
         "mean_deviation_deg",
         "population mean delta (°)",
         out / "directed_fig6_4.png",
     )
-    _curves_figure(
+    curves_figure(
         params,
         results,
         "champion_deviation_deg",
         "best-so-far delta (°)",
         out / "directed_best_deviation.png",
     )
-    _curves_figure(
+    curves_figure(
         params, results, "champion_fitness", "best fitness so far", out / "directed_fitness.png"
     )
-    _trajectory_figure(params, summaries, out / "directed_fig6_5.png")
+    trajectory_figure(params, summaries, out / "directed_fig6_5.png")
     return [
         Section(
             "Deviation over generations (Figure 6.4)",
