@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -11,12 +10,20 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from genome.body import Body
-from genome.geometry import poses
-from genome.parts import PartType
 from genome.tree_distance import tree_edit_distance
 from sim.study.cpg_trials import servo_summary
 from sim.study.plotting import p_text, save
 from sim.study.report_model import markdown_table
+from sim.study.swap.figures import (
+    GROUP_TITLES,
+    figure_7_5,
+    figure_7_6,
+    figure_distance,
+    figure_evolution,
+    figure_learning,
+    figure_robots,
+    fitness_unit,
+)
 from sim.study.swap.matrices import (
     FloatArray,
     SwapMatrices,
@@ -24,28 +31,13 @@ from sim.study.swap.matrices import (
     swap_matrices,
     valid_sigmas,
 )
-from sim.study.swap.params import SwapParams, matrix_task_id, source_task_ids
+from sim.study.swap.params import SwapParams, matrix_task_id
 from sim.study.swap.run import genome_from_text, group_robots
 from sim.study.tasks import TaskResult
 
 # Table 7.1: mean standard deviation of Delta ("Fixed Bodies") and D ("Fixed Brains"), 25 robots
 # per group. The thesis gives no unit; its speeds are taken to be cm/s.
 TABLE_7_1 = {"random": {"delta": 0.71, "d": 0.97}, "evolved": {"delta": 0.91, "d": 0.98}}
-GROUP_TITLES = {"random": "Group 1 (random bodies, learned brains)", "evolved": "Group 2 (evolved)"}
-PART_COLOURS = {
-    PartType.CORE: "#c0392b",
-    PartType.FIXED_BRICK: "#2e86c1",
-    PartType.ACTIVE_HINGE: "#f1c40f",
-    PartType.PASSIVE_HINGE: "#a569bd",
-    PartType.PARAMETRIC_JOINT: "#48c9b0",
-    PartType.TOUCH_SENSOR: "#7f8c8d",
-    PartType.LIGHT_SENSOR: "#27ae60",
-}
-
-
-def fitness_unit(params: SwapParams) -> tuple[float, str]:
-    """(scale, unit) the report shows fitness values in: speeds in cm/s."""
-    return 100.0, "cm/s"
 
 
 def group_matrix(params: SwapParams, results: dict[str, TaskResult], group: str) -> FloatArray:
@@ -92,141 +84,6 @@ def _spearman(x: FloatArray, y: FloatArray) -> tuple[float, float] | None:
         return None
     result = stats.spearmanr(x, y)
     return float(result.statistic), float(result.pvalue)
-
-
-def _heat(ax: Any, values: FloatArray, labels: list[str], title: str, diverging: bool) -> None:
-    """Body on x, brain on y (values[body, brain])."""
-    if diverging:
-        limit = float(np.max(np.abs(values))) or 1.0
-        image = ax.imshow(values.T, cmap="RdBu", vmin=-limit, vmax=limit)
-    else:
-        image = ax.imshow(values.T, cmap="Greys")
-    ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
-    ticks = np.arange(len(labels))
-    ax.set_xticks(ticks, labels, fontsize=7)
-    ax.set_yticks(ticks, labels, fontsize=7)
-    ax.set_xlabel("body")
-    ax.set_ylabel("brain")
-    ax.set_title(title, fontsize=9)
-
-
-def _figure_7_5(
-    groups: Sequence[str], mats: dict[str, SwapMatrices], labels: dict[str, list[str]], unit: str
-) -> Any:
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(len(groups), 3, figsize=(13.5, 4.2 * len(groups)), squeeze=False)
-    for row, group in enumerate(groups):
-        m = mats[group]
-        order = list(np.argsort(-m.originals, kind="stable"))
-        names = [labels[group][k] for k in order]
-        square = np.ix_(order, order)
-        title = GROUP_TITLES[group]
-        _heat(axes[row][0], m.f[square], names, f"{title}\nF: f_ij ({unit})", False)
-        _heat(axes[row][1], m.delta[square], names, f"{title}\nDelta: f_ij - f_ii", True)
-        _heat(axes[row][2], m.d[square], names, f"{title}\nD: f_ji - f_ii", True)
-    return figure
-
-
-def _figure_7_6(
-    groups: Sequence[str], teds: dict[str, FloatArray], labels: dict[str, list[str]]
-) -> Any:
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.3), squeeze=False)
-    top = max(float(np.max(t)) for t in teds.values()) or 1.0
-    for ax, group in zip(axes[0], groups, strict=True):
-        image = ax.imshow(teds[group], cmap="Greys", vmin=0.0, vmax=top)
-        figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
-        ticks = np.arange(len(labels[group]))
-        ax.set_xticks(ticks, labels[group], fontsize=7)
-        ax.set_yticks(ticks, labels[group], fontsize=7)
-        ax.set_title(f"{GROUP_TITLES[group]}\ntree edit distance", fontsize=9)
-    return figure
-
-
-def _figure_distance(
-    groups: Sequence[str], points: dict[str, tuple[FloatArray, FloatArray]], unit: str
-) -> Any:
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 4.0), squeeze=False)
-    for ax, group in zip(axes[0], groups, strict=True):
-        x, y = points[group]
-        ax.scatter(x, y, s=14, alpha=0.7)
-        ax.axhline(0.0, color="grey", linewidth=0.8)
-        ax.set_xlabel("TED(brain's own body, new body)")
-        ax.set_ylabel(f"d = f(new body) - f(own body) ({unit})")
-        ax.set_title(GROUP_TITLES[group], fontsize=9)
-        ax.grid(alpha=0.3)
-    return figure
-
-
-def _figure_learning(curves: list[tuple[str, list[float]]], unit: str) -> Any:
-    import matplotlib.pyplot as plt
-
-    figure, ax = plt.subplots(figsize=(6.5, 4.0))
-    for label, values in curves:
-        ax.plot(np.arange(1, len(values) + 1), values, label=f"robot {label}")
-    ax.set_xlabel("evaluation")
-    ax.set_ylabel(f"best fitness so far ({unit})")
-    ax.set_title("Group 1: HyperNEAT learning on each random body")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    return figure
-
-
-def _figure_evolution(params: SwapParams, results: dict[str, TaskResult]) -> Any:
-    import matplotlib.pyplot as plt
-
-    scale, unit = fitness_unit(params)
-    figure, ax = plt.subplots(figsize=(6.5, 4.0))
-    for k, task_id in enumerate(source_task_ids(params, "evolved")):
-        by_generation: dict[int, list[float]] = {}
-        for record in results[task_id].records:
-            by_generation.setdefault(record["generation"], []).append(scale * record["fitness"])
-        x = sorted(by_generation)
-        line = ax.plot(x, [max(by_generation[g]) for g in x], label=f"lineage {k + 1} max")
-        colour = line[0].get_color()
-        mean = [float(np.mean(by_generation[g])) for g in x]
-        ax.plot(x, mean, linestyle="--", color=colour, label=f"lineage {k + 1} mean")
-    ax.set_xlabel("generation")
-    ax.set_ylabel(f"fitness ({unit})")
-    ax.set_title("Group 2: Lamarckian evolution (fitness = best learned speed)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    return figure
-
-
-def draw_body(ax: Any, body: Body) -> None:
-    """A top-down sketch of a body at rest: one rectangle per part, coloured by type."""
-    from matplotlib.patches import Rectangle
-
-    for pose in poses(body):
-        corners = pose.corners()
-        (x0, y0), (x1, y1) = corners[:, :2].min(axis=0), corners[:, :2].max(axis=0)
-        colour = PART_COLOURS.get(pose.type, "#555555")
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=colour, edgecolor="black"))
-    ax.autoscale_view()
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-
-
-def _figure_robots(group: str, bodies: list[Body], labels: list[str], f_ii: FloatArray) -> Any:
-    import matplotlib.pyplot as plt
-
-    columns = min(len(bodies), 5)
-    rows = -(-len(bodies) // columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(2.3 * columns, 2.4 * rows), squeeze=False)
-    for k, ax in enumerate(axes.flat):
-        if k >= len(bodies):
-            ax.axis("off")
-            continue
-        draw_body(ax, bodies[k])
-        ax.set_title(f"{labels[k]}: f_ii {f_ii[k]:.2f}", fontsize=8)
-    figure.suptitle(f"{GROUP_TITLES[group]}: top view (red core, yellow active hinges)")
-    return figure
 
 
 def write_swap_report(
@@ -390,11 +247,11 @@ def write_swap_report(
             "a fresh world per trial).",
             "",
         ]
-        figure = _figure_robots(g, bodies[g], labels[g], m.originals)
+        figure = figure_robots(g, bodies[g], labels[g], m.originals)
         save(figure, out / f"swap_robots_{g}.png")
         lines += [f"![{GROUP_TITLES[g]}](swap_robots_{g}.png)", ""]
 
-    save(_figure_7_5(groups, mats, labels, unit), out / "swap_fig7_5.png")
+    save(figure_7_5(groups, mats, labels, unit), out / "swap_fig7_5.png")
     lines += [
         "## Figure 7.5: heat maps of F, Delta and D",
         "",
@@ -406,9 +263,9 @@ def write_swap_report(
         "",
     ]
 
-    save(_figure_7_6(groups, teds, labels), out / "swap_fig7_6.png")
+    save(figure_7_6(groups, teds, labels), out / "swap_fig7_6.png")
     points = {g: distance_vs_change(mats[g], teds[g]) for g in groups}
-    save(_figure_distance(groups, points, unit), out / "swap_distance.png")
+    save(figure_distance(groups, points, unit), out / "swap_distance.png")
     header = [
         "group",
         "mean pairwise TED",
@@ -458,7 +315,7 @@ def write_swap_report(
         for k in range(n):
             records = results[f"random/robot{k}"].records
             curves.append((labels["random"][k], [scale * r["best_fitness"] for r in records]))
-        save(_figure_learning(curves, unit), out / "swap_learning.png")
+        save(figure_learning(curves, unit), out / "swap_learning.png")
         lines += [
             "## Group 1: learning the brains",
             "",
@@ -467,7 +324,7 @@ def write_swap_report(
         ]
 
     if "evolved" in groups:
-        save(_figure_evolution(params, results), out / "swap_evolution.png")
+        save(figure_evolution(params, results), out / "swap_evolution.png")
         lines += [
             "## Group 2: the evolution runs",
             "",
