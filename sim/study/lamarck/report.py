@@ -9,6 +9,7 @@ from sim.study.lamarck.params import LamarckParams
 from sim.study.lamarck.report_evolution import evolution_section
 from sim.study.lamarck.report_learners import learners_section
 from sim.study.lamarck.report_offspring import offspring_section
+from sim.study.report_model import Block, Bullets, Paragraph, Report, Section
 from sim.study.tasks import TaskResult
 
 
@@ -22,19 +23,16 @@ def write_lamarck_report(
     if "learners" in params.parts:
         period = params.part_learners().gait_period_s
         gait += f"; the splines (MPO-SPL, CPPN-SPL) play one cycle every {period:g} s"
-    lines = [
-        "# Lifetime learning, Lamarckian and Darwinian evolution in the twin (thesis ch. 8-10)",
-        "",
-        f"Made by `{command}`." if command else "",
-        "",
-        f"Servo model: {servo_summary(params.servo)}. {gait}.",
-        "",
-        f"{len(results)} tasks, {wall / 60:.1f} min of task time. Every evaluation is an "
-        f"isolated trial of {params.evaluation_s:g} s after a {params.settle_s:g} s "
-        "settle (fresh plane world, body at the origin); fitness = straight-line speed. "
-        f"HyperNEAT: {params.hyperneat['population_size']} CPPNs per robot, Table 10.2 "
-        "mutation settings.",
-        "",
+    blocks: list[Block] = [
+        Paragraph(f"Made by `{command}`." if command else ""),
+        Paragraph(f"Servo model: {servo_summary(params.servo)}. {gait}."),
+        Paragraph(
+            f"{len(results)} tasks, {wall / 60:.1f} min of task time. Every evaluation is an "
+            f"isolated trial of {params.evaluation_s:g} s after a {params.settle_s:g} s "
+            "settle (fresh plane world, body at the origin); fitness = straight-line speed. "
+            f"HyperNEAT: {params.hyperneat['population_size']} CPPNs per robot, Table 10.2 "
+            "mutation settings."
+        ),
     ]
     sections = (
         ("learners", learners_section),
@@ -43,14 +41,13 @@ def write_lamarck_report(
     )
     for part, section in sections:
         if part in params.parts:
-            lines += section(params, results, out)
+            blocks.append(section(params, results, out))
     invalid = [
-        f"- {task}: {r.summary['invalid']} invalid evaluations"
+        f"{task}: {r.summary['invalid']} invalid evaluations"
         for task, r in sorted(results.items())
         if r.summary.get("invalid")
     ]
     if invalid:
-        lines += ["## Trials that failed (scored 0)", "", *invalid, ""]
-    path = out / "report.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
-    return path
+        blocks.append(Section("Trials that failed (scored 0)", (Bullets(tuple(invalid)),)))
+    title = "Lifetime learning, Lamarckian and Darwinian evolution in the twin (thesis ch. 8-10)"
+    return Report(title, tuple(blocks)).write(out)

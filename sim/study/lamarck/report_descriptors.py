@@ -23,7 +23,7 @@ from sim.study.lamarck.figures import (
 )
 from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import save
-from sim.study.report_model import markdown_table
+from sim.study.report_model import Figure, Paragraph, Section, Table
 from sim.study.stats import mann_kendall, rank_sum, spearman
 
 
@@ -32,7 +32,8 @@ def _descriptor_gap(robot: RobotRecord, others: Sequence[RobotRecord], name: str
     return float(np.mean([abs(robot.descriptors[name] - o.descriptors[name]) for o in others]))
 
 
-def correlation_section(runs: Runs, budget: int, out: Path) -> list[str]:
+def correlation_section(runs: Runs, budget: int, out: Path) -> Section:
+    """Figures 10.10, 10.11 and Table 10.1: the advantage against parent-child differences."""
     pairs = advantage_robots(runs, budget)
     advantage = [CM * (robot.advantage or 0.0) for robot, _ in pairs]
     ted = [float(np.mean(robot.parent_distance)) for robot, _ in pairs]
@@ -78,41 +79,39 @@ def correlation_section(runs: Runs, budget: int, out: Path) -> list[str]:
                 p_cell(published[1]) if published else "-",
             ]
         )
-    return [
-        f"### Advantage against parent-child differences (Figures 10.10, 10.11; Table 10.1; "
-        f"budget {budget}, {len(pairs)} children)",
-        "",
-        "Normalised tree edit distance = distance / (parts of child + parts of parent), "
-        "averaged over the two parents; descriptor difference = |child - parent| averaged over "
-        "the parents (top row) or |parent A - parent B| (bottom row).",
-        "",
-        "![Figure 10.10](lamarck_fig10_10.png)",
-        "",
-        "![Figure 10.11](lamarck_fig10_11.png)",
-        "",
-        "Spearman's rank correlation of the advantage with each difference:",
-        "",
-        markdown_table(
-            [
-                "difference",
-                "rho child-parents",
-                "p",
-                "rho parent-parent",
-                "p",
-                "thesis rho (child-parent)",
-                "thesis p",
-            ],
-            rows,
-        ),
-        "",
-        "Thesis: all six correlations negative (the more a child differs from its parents, "
-        "the smaller the benefit of inheriting their controllers); the parent-parent trend is "
-        "weaker.",
-        "",
+    header = [
+        "difference",
+        "rho child-parents",
+        "p",
+        "rho parent-parent",
+        "p",
+        "thesis rho (child-parent)",
+        "thesis p",
     ]
+    return Section(
+        f"Advantage against parent-child differences (Figures 10.10, 10.11; Table 10.1; "
+        f"budget {budget}, {len(pairs)} children)",
+        (
+            Paragraph(
+                "Normalised tree edit distance = distance / (parts of child + parts of parent), "
+                "averaged over the two parents; descriptor difference = |child - parent| "
+                "averaged over the parents (top row) or |parent A - parent B| (bottom row)."
+            ),
+            Figure("Figure 10.10", "lamarck_fig10_10.png"),
+            Figure("Figure 10.11", "lamarck_fig10_11.png"),
+            Paragraph("Spearman's rank correlation of the advantage with each difference:"),
+            Table.of(header, rows),
+            Paragraph(
+                "Thesis: all six correlations negative (the more a child differs from its "
+                "parents, the smaller the benefit of inheriting their controllers); the "
+                "parent-parent trend is weaker."
+            ),
+        ),
+    )
 
 
-def descriptor_tables(params: LamarckParams, runs: Runs, budget: int) -> list[str]:
+def descriptor_tables(params: LamarckParams, runs: Runs, budget: int) -> list[Section]:
+    """Tables 9.1 (rank-sum tests) and 9.2 (Mann-Kendall trends) of the body descriptors."""
     e = params.part_evolution()
     last = e.generations
     both = set(e.regimes) == {"lamarckian", "darwinian"}
@@ -154,51 +153,54 @@ def descriptor_tables(params: LamarckParams, runs: Runs, budget: int) -> list[st
         row92 += [f"{t92[0]:+.2f}", p_cell(t92[1]), f"{t92[2]:+.3g}", p_cell(t92[3])]
         rows_91.append(row91)
         rows_92.append(row92)
+    header_91 = [
+        "descriptor",
+        f"L 1-{last}",
+        f"D 1-{last}",
+        "L vs D",
+        "thesis L 1-10",
+        "thesis D 1-10",
+        "thesis L vs D",
+    ]
+    header_92 = [
+        "descriptor",
+        "L tau",
+        "L p",
+        "D tau",
+        "D p",
+        "thesis L coef.",
+        "thesis L p",
+        "thesis D coef.",
+        "thesis D p",
+    ]
     return [
-        f"### Descriptors, first against final generation (Table 9.1; budget {budget})",
-        "",
-        f"Wilcoxon rank-sum p values over the robots of all lineages: generation 1 against "
-        f"generation {last} in each regime, and Lamarckian against Darwinian in generation "
-        f"{last}.",
-        "",
-        markdown_table(
-            [
-                "descriptor",
-                f"L 1-{last}",
-                f"D 1-{last}",
-                "L vs D",
-                "thesis L 1-10",
-                "thesis D 1-10",
-                "thesis L vs D",
-            ],
-            rows_91,
+        Section(
+            f"Descriptors, first against final generation (Table 9.1; budget {budget})",
+            (
+                Paragraph(
+                    f"Wilcoxon rank-sum p values over the robots of all lineages: generation 1 "
+                    f"against generation {last} in each regime, and Lamarckian against "
+                    f"Darwinian in generation {last}."
+                ),
+                Table.of(header_91, rows_91),
+            ),
         ),
-        "",
-        f"### Descriptor trends over generations (Table 9.2; Mann-Kendall, budget {budget})",
-        "",
-        "Kendall's tau-b of each descriptor against the generation over every robot of every "
-        "lineage (ties in generation and value corrected), two-sided p with continuity "
-        "correction.",
-        "",
-        markdown_table(
-            [
-                "descriptor",
-                "L tau",
-                "L p",
-                "D tau",
-                "D p",
-                "thesis L coef.",
-                "thesis L p",
-                "thesis D coef.",
-                "thesis D p",
-            ],
-            rows_92,
+        Section(
+            f"Descriptor trends over generations (Table 9.2; Mann-Kendall, budget {budget})",
+            (
+                Paragraph(
+                    "Kendall's tau-b of each descriptor against the generation over every robot "
+                    "of every lineage (ties in generation and value corrected), two-sided p "
+                    "with continuity correction."
+                ),
+                Table.of(header_92, rows_92),
+            ),
         ),
-        "",
     ]
 
 
-def descriptor_figures(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[str]:
+def descriptor_figures(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[Section]:
+    """Figures 9.5 and 10.12: the descriptors over generations and their final densities."""
     e = params.part_evolution()
     regimes = [r for r in ("lamarckian", "darwinian") if (r, budget) in runs]
     generations = list(range(1, e.generations + 1))
@@ -254,19 +256,22 @@ def descriptor_figures(params: LamarckParams, runs: Runs, budget: int, out: Path
         ]
         spread.append([regime] + [f"{v:.3f}" for v in sds])
     return [
-        f"### Descriptors over generations (Figure 9.5; mean and 95 % CI, budget {budget})",
-        "",
-        "![Figure 9.5](lamarck_fig9_5.png)",
-        "",
-        f"### Descriptor densities of generation {last} (Figures 9.6, 10.12; budget {budget})",
-        "",
-        "![Figure 10.12](lamarck_fig10_12.png)",
-        "",
-        "Spread (standard deviation) of the three descriptors in the final generation:",
-        "",
-        markdown_table(["regime", *thesis.DENSITY_DESCRIPTORS], spread),
-        "",
-        "Thesis: Lamarckian robots cluster (size and proportion up, coverage down: X- and "
-        "T-shapes), Darwinian robots scatter more (I- and L-shapes).",
-        "",
+        Section(
+            f"Descriptors over generations (Figure 9.5; mean and 95 % CI, budget {budget})",
+            (Figure("Figure 9.5", "lamarck_fig9_5.png"),),
+        ),
+        Section(
+            f"Descriptor densities of generation {last} (Figures 9.6, 10.12; budget {budget})",
+            (
+                Figure("Figure 10.12", "lamarck_fig10_12.png"),
+                Paragraph(
+                    "Spread (standard deviation) of the three descriptors in the final generation:"
+                ),
+                Table.of(["regime", *thesis.DENSITY_DESCRIPTORS], spread),
+                Paragraph(
+                    "Thesis: Lamarckian robots cluster (size and proportion up, coverage down: X- "
+                    "and T-shapes), Darwinian robots scatter more (I- and L-shapes)."
+                ),
+            ),
+        ),
     ]

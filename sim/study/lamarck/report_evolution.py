@@ -27,7 +27,7 @@ from sim.study.lamarck.report_descriptors import (
     descriptor_tables,
 )
 from sim.study.plotting import save
-from sim.study.report_model import markdown_table
+from sim.study.report_model import Block, Figure, Paragraph, Section, Table
 from sim.study.stats import mean_sd, rank_sum
 from sim.study.tasks import TaskResult
 
@@ -82,9 +82,9 @@ def _improvement_figure(params: LamarckParams, runs: Runs, path: Path) -> dict[i
     return differences
 
 
-def _fitness_tables(params: LamarckParams, runs: Runs, both: bool) -> list[str]:
+def _fitness_tables(params: LamarckParams, runs: Runs, both: bool) -> list[Block]:
     e = params.part_evolution()
-    lines: list[str] = []
+    blocks: list[Block] = []
     for budget in sorted(e.budgets):
         header = ["generation"] + [f"{r} mean (sd)" for r in e.regimes]
         if both:
@@ -104,25 +104,20 @@ def _fitness_tables(params: LamarckParams, runs: Runs, both: bool) -> list[str]:
                 row.append(f"{np.mean(lam) - np.mean(dar):+.2f}")
                 row.append(p_cell(rank_sum(lam, dar).p_value))
             rows.append(row)
-        lines += [f"Budget {budget} evaluations (fitness in cm/s, all lineages merged):", ""]
-        lines += [markdown_table(header, rows), ""]
-    return lines
+        blocks += [
+            Paragraph(f"Budget {budget} evaluations (fitness in cm/s, all lineages merged):"),
+            Table.of(header, rows),
+        ]
+    return blocks
 
 
-def _advantage_section(params: LamarckParams, runs: Runs, out: Path) -> list[str]:
+def _advantage_section(params: LamarckParams, runs: Runs, out: Path) -> list[Section]:
+    """Figure 10.7 (advantage over learning from scratch) and its correlation section."""
     budgets = [
         b for b in sorted(params.part_evolution().advantage_budgets) if ("lamarckian", b) in runs
     ]
     if not budgets:
         return []
-    lines = [
-        "### Lamarckian advantage over learning from scratch (Figure 10.7)",
-        "",
-        "Every child of generation 2 on also learned from random CPPNs with the same budget "
-        "(that learner takes no part in evolution). Advantage = best speed with the inherited "
-        "CPPNs minus best speed from scratch, same body.",
-        "",
-    ]
     fig, axes = figure(1, len(budgets), 4.6 * len(budgets), 3.2)
     rows = []
     for k, budget in enumerate(budgets):
@@ -162,29 +157,35 @@ def _advantage_section(params: LamarckParams, runs: Runs, out: Path) -> list[str
             ]
         )
     save(fig, out / "lamarck_fig10_7.png")
-    lines += [
-        markdown_table(
-            [
-                "budget",
-                "children",
-                "advantage mean (sd), cm/s",
-                "children better than scratch",
-                "born-with minus scratch after 1 HyperNEAT generation, cm/s",
-            ],
-            rows,
-        ),
-        "",
-        "![Figure 10.7](lamarck_fig10_7.png)",
-        "",
-        "Thesis (Fig. 10.7, one robot): the inherited CPPNs start far higher and stay ahead; "
-        "for a few morphologies learning from scratch wins.",
-        "",
+    header = [
+        "budget",
+        "children",
+        "advantage mean (sd), cm/s",
+        "children better than scratch",
+        "born-with minus scratch after 1 HyperNEAT generation, cm/s",
     ]
-    lines += correlation_section(runs, budgets[-1], out)
-    return lines
+    advantage = Section(
+        "Lamarckian advantage over learning from scratch (Figure 10.7)",
+        (
+            Paragraph(
+                "Every child of generation 2 on also learned from random CPPNs with the same "
+                "budget (that learner takes no part in evolution). Advantage = best speed with "
+                "the inherited CPPNs minus best speed from scratch, same body."
+            ),
+            Table.of(header, rows),
+            Figure("Figure 10.7", "lamarck_fig10_7.png"),
+            Paragraph(
+                "Thesis (Fig. 10.7, one robot): the inherited CPPNs start far higher and stay "
+                "ahead; for a few morphologies learning from scratch wins."
+            ),
+        ),
+    )
+    return [advantage, correlation_section(runs, budgets[-1], out)]
 
 
-def _retention_section(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[str]:
+def _retention_section(params: LamarckParams, runs: Runs, budget: int, out: Path) -> list[Section]:
+    """Figure 10.14: the parents' share of the best CPPN over generations (none without a
+    generation 2)."""
     e = params.part_evolution()
     regimes = [r for r in ("lamarckian", "darwinian") if (r, budget) in runs]
     generations = list(range(2, e.generations + 1))
@@ -239,80 +240,87 @@ def _retention_section(params: LamarckParams, runs: Runs, budget: int, out: Path
     header = ["generation"]
     for regime in regimes:
         header += [f"{regime} fitness cm/s", f"{regime} retention %"]
-    return [
-        f"### Parental retention over generations (Figure 10.14; budget {budget})",
-        "",
-        "Retention = share of the best CPPN's hidden nodes and connections inherited from the "
-        "parents (mean (sd) over the robots of all lineages).",
-        "",
-        markdown_table(header, rows),
-        "",
-        "![Figure 10.14](lamarck_fig10_14.png)",
-        "",
-        "Thesis: parental material disappears much faster in the Darwinian runs; the "
-        "Lamarckian runs are faster in every generation.",
-        "",
+    section = Section(
+        f"Parental retention over generations (Figure 10.14; budget {budget})",
+        (
+            Paragraph(
+                "Retention = share of the best CPPN's hidden nodes and connections inherited "
+                "from the parents (mean (sd) over the robots of all lineages)."
+            ),
+            Table.of(header, rows),
+            Figure("Figure 10.14", "lamarck_fig10_14.png"),
+            Paragraph(
+                "Thesis: parental material disappears much faster in the Darwinian runs; the "
+                "Lamarckian runs are faster in every generation."
+            ),
+        ),
+    )
+    return [section]
+
+
+def _improvement_section(params: LamarckParams, runs: Runs, out: Path) -> Section:
+    """Figure 10.9: Lamarckian minus Darwinian mean fitness per generation."""
+    generations = params.part_evolution().generations
+    differences = _improvement_figure(params, runs, out / "lamarck_fig10_9.png")
+    rows = [
+        [
+            str(b),
+            *(f"{d:+.2f}" for d in diff),
+            f"{np.mean(diff[1:]) if len(diff) > 1 else math.nan:+.2f}",
+        ]
+        for b, diff in differences.items()
     ]
+    header = ["budget", *(f"g{g}" for g in range(1, generations + 1)), "mean g2+"]
+    return Section(
+        "Improvement of Lamarckian over Darwinian per generation (Figure 10.9)",
+        (
+            Paragraph(
+                "Difference of the mean fitness (cm/s) of all robots of all lineages in a "
+                "generation; positive = Lamarckian better. Generation 1 is shared, so its "
+                "difference is 0."
+            ),
+            Table.of(header, rows),
+            Figure("Figure 10.9", "lamarck_fig10_9.png"),
+            Paragraph(
+                "Thesis (1000 evaluations): clearly positive in the early generations, close to "
+                "0 in the last ones (the Darwinian runs catch up)."
+            ),
+        ),
+    )
 
 
-def evolution_section(
-    params: LamarckParams, results: dict[str, TaskResult], out: Path
-) -> list[str]:
-    """The report lines of part `evolution` (figures written to `out`)."""
+def evolution_section(params: LamarckParams, results: dict[str, TaskResult], out: Path) -> Section:
+    """Part `evolution` of the report (figures written to `out`)."""
     e = params.part_evolution()
     runs = load_runs(params, results)
     both = set(e.regimes) == {"lamarckian", "darwinian"}
     focus = max(e.budgets)
-    lines = [
-        "## Part evolution: Lamarckian against Darwinian evolution (ch. 9-10)",
-        "",
+    intro = (
         f"{e.lineages} lineages x {e.robots} robots x {e.generations} generations, "
         f"regimes {', '.join(e.regimes)}, learning budgets {', '.join(map(str, e.budgets))} "
         f"evaluations of {params.evaluation_s:g} s, seeding {e.scheme}, "
         f"bodies of {e.min_parts}-{e.max_parts} parts (initial ones with at least "
         f"{e.min_active_hinges} active hinges). All regimes and budgets of a lineage start "
-        "from the same generation 1.",
-        "",
-        "### Fitness over generations (Figure 10.8)",
-        "",
-    ]
+        "from the same generation 1."
+    )
     _fitness_figure(params, runs, out / "lamarck_fig10_8.png")
-    lines += _fitness_tables(params, runs, both)
-    lines += [
-        "![Figure 10.8](lamarck_fig10_8.png)",
-        "",
-        "Thesis: the Lamarckian runs are faster, most clearly with the low and medium "
-        "budgets (10 and 100 evaluations); with 1000 evaluations the gap is smaller.",
-        "",
-    ]
-    if both:
-        differences = _improvement_figure(params, runs, out / "lamarck_fig10_9.png")
-        rows = [
-            [
-                str(b),
-                *(f"{d:+.2f}" for d in diff),
-                f"{np.mean(diff[1:]) if len(diff) > 1 else math.nan:+.2f}",
-            ]
-            for b, diff in differences.items()
-        ]
-        lines += [
-            "### Improvement of Lamarckian over Darwinian per generation (Figure 10.9)",
-            "",
-            "Difference of the mean fitness (cm/s) of all robots of all lineages in a generation; "
-            "positive = Lamarckian better. Generation 1 is shared, so its difference is 0.",
-            "",
-            markdown_table(
-                ["budget", *(f"g{g}" for g in range(1, e.generations + 1)), "mean g2+"], rows
+    fitness = Section(
+        "Fitness over generations (Figure 10.8)",
+        (
+            *_fitness_tables(params, runs, both),
+            Figure("Figure 10.8", "lamarck_fig10_8.png"),
+            Paragraph(
+                "Thesis: the Lamarckian runs are faster, most clearly with the low and medium "
+                "budgets (10 and 100 evaluations); with 1000 evaluations the gap is smaller."
             ),
-            "",
-            "![Figure 10.9](lamarck_fig10_9.png)",
-            "",
-            "Thesis (1000 evaluations): clearly positive in the early generations, close to 0 in "
-            "the last ones (the Darwinian runs catch up).",
-            "",
-        ]
-        lines += _advantage_section(params, runs, out)
-        lines += descriptor_tables(params, runs, focus)
-    lines += descriptor_figures(params, runs, focus, out)
-    lines += _retention_section(params, runs, focus, out)
-    return lines
+        ),
+    )
+    blocks: list[Block] = [Paragraph(intro), fitness]
+    if both:
+        blocks.append(_improvement_section(params, runs, out))
+        blocks += _advantage_section(params, runs, out)
+        blocks += descriptor_tables(params, runs, focus)
+    blocks += descriptor_figures(params, runs, focus, out)
+    blocks += _retention_section(params, runs, focus, out)
+    title = "Part evolution: Lamarckian against Darwinian evolution (ch. 9-10)"
+    return Section(title, tuple(blocks))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ from sim.study.lamarck.figures import CM, figure, p_cell
 from sim.study.lamarck.learners import SCHEME_LABELS
 from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import save
-from sim.study.report_model import markdown_table
+from sim.study.report_model import Block, Figure, Paragraph, Section, Table
 from sim.study.stats import dunn_test, kruskal_wallis
 from sim.study.tasks import TaskResult
 
@@ -38,8 +39,38 @@ def _thesis_p(a: str, b: str) -> float | None:
     return thesis.TABLE_8_1.get((a, b), thesis.TABLE_8_1.get((b, a)))
 
 
-def learners_section(params: LamarckParams, results: dict[str, TaskResult], out: Path) -> list[str]:
-    """The report lines of part `learners` (figure written to `out`)."""
+def _table_8_1(
+    params: LamarckParams, schemes: Sequence[str], finals: dict[str, list[float]]
+) -> Section:
+    """Kruskal-Wallis and Dunn's test on the normalised final performance."""
+    kw = kruskal_wallis(finals)
+    dunn = dunn_test(finals, params.correction)
+    h, p_pub = thesis.KRUSKAL_8_1
+    text = (
+        f"Normalised final performance of every robot and run per scheme: Kruskal-Wallis "
+        f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (thesis: H = {h}, p = {p_pub}). "
+        f"Dunn's test, {params.correction}-corrected (thesis in brackets):"
+    )
+    table = []
+    for i, a in enumerate(schemes[1:], start=1):
+        row = [SCHEME_LABELS[a]]
+        for b in schemes[:-1]:
+            j = schemes.index(b)
+            if j >= i:
+                row.append("")
+                continue
+            published = _thesis_p(a, b)
+            extra = f" ({published:.4f})" if published is not None else ""
+            row.append(p_cell(dunn[(b, a)]) + extra)
+        table.append(row)
+    return Section(
+        "Kruskal-Wallis and Dunn's test at the last evaluation (Table 8.1)",
+        (Paragraph(text), Table.of(["", *(SCHEME_LABELS[s] for s in schemes[:-1])], table)),
+    )
+
+
+def learners_section(params: LamarckParams, results: dict[str, TaskResult], out: Path) -> Section:
+    """Part `learners` of the report (figure written to `out`)."""
     lp = params.part_learners()
     robots, schemes = lp.robots, lp.schemes
     curves = _curves(params, results)
@@ -48,18 +79,13 @@ def learners_section(params: LamarckParams, results: dict[str, TaskResult], out:
         key: 100.0 * c / top[key[0]] if top[key[0]] > 0 else np.zeros_like(c)
         for key, c in curves.items()
     }
-    lines = [
-        "## Part learners: learner-controller combinations on the ancestors (§8.3.1)",
-        "",
+    intro = (
         f"{len(robots)} robots x {len(schemes)} schemes x {lp.runs} runs x "
         f"{lp.evaluations} evaluations of {params.evaluation_s:g} s; splines start with 4 "
         f"control points, one more every {lp.growth_every} evaluations. Normalised "
         "performance = best speed as a percentage of the best final result of any scheme and "
-        "run on that robot (§8.3.1).",
-        "",
-        "### Best speed after the last evaluation (cm/s, mean over runs) and normalised (%)",
-        "",
-    ]
+        "run on that robot (§8.3.1)."
+    )
     rows = []
     for robot in robots:
         row = [robot]
@@ -68,32 +94,15 @@ def learners_section(params: LamarckParams, results: dict[str, TaskResult], out:
         rows.append(row)
     finals = {s: [float(v) for r in robots for v in normalised[(r, s)][:, -1]] for s in schemes}
     rows.append(["**normalised mean %**"] + [f"**{np.mean(finals[s]):.1f}**" for s in schemes])
-    lines += [markdown_table(["robot", *(SCHEME_LABELS[s] for s in schemes)], rows), ""]
+    blocks: list[Block] = [
+        Paragraph(intro),
+        Section(
+            "Best speed after the last evaluation (cm/s, mean over runs) and normalised (%)",
+            (Table.of(["robot", *(SCHEME_LABELS[s] for s in schemes)], rows),),
+        ),
+    ]
     if len(schemes) > 1:
-        kw = kruskal_wallis(finals)
-        dunn = dunn_test(finals, params.correction)
-        h, p_pub = thesis.KRUSKAL_8_1
-        lines += [
-            "### Kruskal-Wallis and Dunn's test at the last evaluation (Table 8.1)",
-            "",
-            f"Normalised final performance of every robot and run per scheme: Kruskal-Wallis "
-            f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (thesis: H = {h}, p = {p_pub}). "
-            f"Dunn's test, {params.correction}-corrected (thesis in brackets):",
-            "",
-        ]
-        table = []
-        for i, a in enumerate(schemes[1:], start=1):
-            row = [SCHEME_LABELS[a]]
-            for b in schemes[:-1]:
-                j = schemes.index(b)
-                if j >= i:
-                    row.append("")
-                    continue
-                published = _thesis_p(a, b)
-                extra = f" ({published:.4f})" if published is not None else ""
-                row.append(p_cell(dunn[(b, a)]) + extra)
-            table.append(row)
-        lines += [markdown_table(["", *(SCHEME_LABELS[s] for s in schemes[:-1])], table), ""]
+        blocks.append(_table_8_1(params, schemes, finals))
     families = [(f, [r for r in robots if r.startswith(f)]) for f in FAMILIES]
     families = [(f, rs) for f, rs in families if rs]
     fig, axes = figure(1, len(families), 4.2 * len(families), 3.3, share=True)
@@ -110,13 +119,17 @@ def learners_section(params: LamarckParams, results: dict[str, TaskResult], out:
     axes[0][0].set_ylabel("normalised best speed (%)")
     axes[0][0].legend(fontsize=7)
     save(fig, out / "lamarck_fig8_4.png")
-    lines += [
-        "### Normalised best speed over evaluations (Figure 8.4)",
-        "",
-        "![Figure 8.4](lamarck_fig8_4.png)",
-        "",
-        "Thesis: (mu+1)-ES on splines is best overall, CPPN-splines worst; CPPN-CPG and ES-CPG "
-        "do not differ significantly (p = 0.17).",
-        "",
-    ]
-    return lines
+    blocks.append(
+        Section(
+            "Normalised best speed over evaluations (Figure 8.4)",
+            (
+                Figure("Figure 8.4", "lamarck_fig8_4.png"),
+                Paragraph(
+                    "Thesis: (mu+1)-ES on splines is best overall, CPPN-splines worst; CPPN-CPG "
+                    "and ES-CPG do not differ significantly (p = 0.17)."
+                ),
+            ),
+        )
+    )
+    title = "Part learners: learner-controller combinations on the ancestors (§8.3.1)"
+    return Section(title, tuple(blocks))

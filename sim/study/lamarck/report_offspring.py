@@ -12,7 +12,7 @@ from sim.study.lamarck import thesis_numbers as thesis
 from sim.study.lamarck.figures import CM, figure, linear_fit, p_cell, scatter_with_fit
 from sim.study.lamarck.params import LamarckParams
 from sim.study.plotting import save
-from sim.study.report_model import markdown_table
+from sim.study.report_model import Block, Figure, Paragraph, Section, Table
 from sim.study.stats import dunn_test, kruskal_wallis, spearman
 from sim.study.tasks import TaskResult
 
@@ -45,38 +45,15 @@ def _learning(
     )
 
 
-def offspring_section(
-    params: LamarckParams, results: dict[str, TaskResult], out: Path
-) -> list[str]:
-    """The report lines of part `offspring` (figures written to `out`)."""
+def _table_8_2(
+    params: LamarckParams,
+    offspring: list[dict[str, Any]],
+    curves: dict[tuple[str, str], np.ndarray],
+) -> Section:
+    """Kruskal-Wallis and Dunn's test against the baseline, early and at the end."""
     op = params.part_offspring()
-    schemes = op.schemes
-    offspring, curves, retention = _learning(params, results)
-    evaluations = op.evaluations
+    schemes, evaluations = op.schemes, op.evaluations
     early = max(1, evaluations // 4)
-    lines = [
-        "## Part offspring: learning with inherited CPPNs (§8.3.2-8.3.3)",
-        "",
-        f"Ancestors {', '.join(op.ancestors)}; {op.generations} generations of "
-        f"{op.per_generation} offspring (random parents, no selection; Fig. 8.3); "
-        f"{op.runs} runs x {evaluations} evaluations of {params.evaluation_s:g} s per "
-        "offspring and scheme. Offspring pass on their 5+5 learners.",
-        "",
-        markdown_table(
-            ["offspring", "parents", "non-parent", "parts", "active hinges"],
-            [
-                [
-                    m["id"],
-                    " x ".join(m["parents"]),
-                    str(m["non_parent"]),
-                    str(m["parts"]),
-                    str(m["hinges"]),
-                ]
-                for m in offspring
-            ],
-        ),
-        "",
-    ]
     # Normalise per offspring by its best final value over every scheme and run.
     top = {
         m["id"]: max(float(curves[(m["id"], s)][:, -1].max()) for s in schemes) for m in offspring
@@ -86,51 +63,71 @@ def offspring_section(
         values = curves[(robot, scheme)][:, evaluation - 1]
         return list(100.0 * values / top[robot]) if top[robot] > 0 else [0.0] * len(values)
 
-    if len(schemes) > 1:
-        rows = []
-        for label, at in (("early", early), ("end", evaluations)):
-            groups = {
-                s: [v for m in offspring for v in normalised(m["id"], s, at)] for s in schemes
-            }
-            kw = kruskal_wallis(groups)
-            dunn = dunn_test(groups, params.correction)
-            h, p_pub = thesis.KRUSKAL_8_2[label]
-            row = [f"{at} ({'thesis 250' if label == 'early' else 'thesis 1000'})"]
-            row.append(f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (H = {h}, p = {p_pub})")
-            for scheme in schemes:
-                if scheme == BASELINE:
-                    continue
-                pair = (BASELINE, scheme) if (BASELINE, scheme) in dunn else (scheme, BASELINE)
-                published = thesis.TABLE_8_2[label].get(scheme)
-                extra = f" ({published:.3f})" if published is not None else ""
-                row.append(p_cell(dunn[pair]) + extra if BASELINE in schemes else "-")
-            rows.append(row)
-        lines += [
-            "### Kruskal-Wallis and Dunn's test against the baseline (Table 8.2)",
-            "",
-            f"Normalised best-so-far (% of the offspring's best final value) of every offspring "
-            f"and run, after a quarter of the budget and at its end; Dunn's test "
-            f"{params.correction}-corrected against `{BASELINE}` (thesis in brackets).",
-            "",
-            markdown_table(
-                ["evaluation", "Kruskal-Wallis"] + [s for s in schemes if s != BASELINE], rows
-            ),
-            "",
+    rows = []
+    for label, at in (("early", early), ("end", evaluations)):
+        groups = {s: [v for m in offspring for v in normalised(m["id"], s, at)] for s in schemes}
+        kw = kruskal_wallis(groups)
+        dunn = dunn_test(groups, params.correction)
+        h, p_pub = thesis.KRUSKAL_8_2[label]
+        row = [f"{at} ({'thesis 250' if label == 'early' else 'thesis 1000'})"]
+        row.append(f"H = {kw.statistic:.2f}, p = {p_cell(kw.p_value)} (H = {h}, p = {p_pub})")
+        for scheme in schemes:
+            if scheme == BASELINE:
+                continue
+            pair = (BASELINE, scheme) if (BASELINE, scheme) in dunn else (scheme, BASELINE)
+            published = thesis.TABLE_8_2[label].get(scheme)
+            extra = f" ({published:.3f})" if published is not None else ""
+            row.append(p_cell(dunn[pair]) + extra if BASELINE in schemes else "-")
+        rows.append(row)
+    means = [
+        [s]
+        + [
+            f"{np.mean([v for m in offspring for v in normalised(m['id'], s, at)]):.1f}"
+            for at in (1, early, evaluations)
         ]
-        means = [
-            [s]
-            + [
-                f"{np.mean([v for m in offspring for v in normalised(m['id'], s, at)]):.1f}"
-                for at in (1, early, evaluations)
+        for s in schemes
+    ]
+    text = (
+        f"Normalised best-so-far (% of the offspring's best final value) of every offspring "
+        f"and run, after a quarter of the budget and at its end; Dunn's test "
+        f"{params.correction}-corrected against `{BASELINE}` (thesis in brackets)."
+    )
+    header = ["evaluation", "Kruskal-Wallis"] + [s for s in schemes if s != BASELINE]
+    means_header = ["scheme", "normalised % after 1", f"after {early}", f"after {evaluations}"]
+    return Section(
+        "Kruskal-Wallis and Dunn's test against the baseline (Table 8.2)",
+        (Paragraph(text), Table.of(header, rows), Table.of(means_header, means)),
+    )
+
+
+def offspring_section(params: LamarckParams, results: dict[str, TaskResult], out: Path) -> Section:
+    """Part `offspring` of the report (figures written to `out`)."""
+    op = params.part_offspring()
+    schemes = op.schemes
+    offspring, curves, retention = _learning(params, results)
+    evaluations = op.evaluations
+    intro = (
+        f"Ancestors {', '.join(op.ancestors)}; {op.generations} generations of "
+        f"{op.per_generation} offspring (random parents, no selection; Fig. 8.3); "
+        f"{op.runs} runs x {evaluations} evaluations of {params.evaluation_s:g} s per "
+        "offspring and scheme. Offspring pass on their 5+5 learners."
+    )
+    family = Table.of(
+        ["offspring", "parents", "non-parent", "parts", "active hinges"],
+        [
+            [
+                m["id"],
+                " x ".join(m["parents"]),
+                str(m["non_parent"]),
+                str(m["parts"]),
+                str(m["hinges"]),
             ]
-            for s in schemes
-        ]
-        lines += [
-            markdown_table(
-                ["scheme", "normalised % after 1", f"after {early}", f"after {evaluations}"], means
-            ),
-            "",
-        ]
+            for m in offspring
+        ],
+    )
+    blocks: list[Block] = [Paragraph(intro), family]
+    if len(schemes) > 1:
+        blocks.append(_table_8_2(params, offspring, curves))
     generations = sorted({m["generation"] for m in offspring})
     columns = max(sum(1 for m in offspring if m["generation"] == g) for g in generations)
     fig, axes = figure(len(generations), columns, 3.4 * columns, 2.8 * len(generations))
@@ -157,27 +154,32 @@ def offspring_section(
                 ax.set_xlabel("evaluation")
     axes[0][0].legend(fontsize=7)
     save(fig, out / "lamarck_fig8_6.png")
-    lines += [
-        "### Best speed of each offspring over evaluations (Figure 8.6)",
-        "",
-        "![Figure 8.6](lamarck_fig8_6.png)",
-        "",
-        "Thesis: the Lamarckian schemes are significantly better than the baseline at "
-        "evaluation 250 (p = 0.017, 0.013), not at 1000; inheriting from a non-parent gives "
-        "no gain.",
-        "",
-    ]
+    blocks.append(
+        Section(
+            "Best speed of each offspring over evaluations (Figure 8.6)",
+            (
+                Figure("Figure 8.6", "lamarck_fig8_6.png"),
+                Paragraph(
+                    "Thesis: the Lamarckian schemes are significantly better than the baseline "
+                    "at evaluation 250 (p = 0.017, 0.013), not at 1000; inheriting from a "
+                    "non-parent gives no gain."
+                ),
+            ),
+        )
+    )
     if "5+5" in schemes and BASELINE in schemes:
-        lines += _retention_lines(offspring, curves, retention, out)
-    return lines
+        blocks.append(_retention_section(offspring, curves, retention, out))
+    title = "Part offspring: learning with inherited CPPNs (§8.3.2-8.3.3)"
+    return Section(title, tuple(blocks))
 
 
-def _retention_lines(
+def _retention_section(
     offspring: list[dict[str, Any]],
     curves: dict[tuple[str, str], np.ndarray],
     retention: dict[str, np.ndarray],
     out: Path,
-) -> list[str]:
+) -> Section:
+    """Figure 8.5: retention of the parents' genes against the gain of 5+5 over initial."""
     kept, gain = [], []
     fig, axes = figure(1, 2, 10.0, 3.4)
     for m in offspring:
@@ -210,17 +212,21 @@ def _retention_lines(
     rho_text = ""
     if rho is not None and not math.isnan(rho.statistic):
         rho_text = f"; Spearman rho = {rho.statistic:.2f}, p = {p_cell(rho.p_value)}"
-    return [
-        "### Parental retention against improvement (Figure 8.5)",
-        "",
-        "Left: share of parental genes in the best 5+5 CPPN so far (mean over runs). Right: per "
-        "offspring, the area under that curve (as the mean over evaluations) against the area "
-        "between the 5+5 and the initial learning curves (mean difference of best speed).",
-        "",
-        f"Ours: {fit_text}{rho_text} over {len(kept)} offspring. Thesis: R^2 = "
-        f"{thesis.FIGURE_8_5_FIT['r2']}, p = {thesis.FIGURE_8_5_FIT['p']} over 9 offspring; "
-        "retention falls fast in the first 100-200 evaluations and settles near 50 %.",
-        "",
-        "![Figure 8.5](lamarck_fig8_5.png)",
-        "",
-    ]
+    return Section(
+        "Parental retention against improvement (Figure 8.5)",
+        (
+            Paragraph(
+                "Left: share of parental genes in the best 5+5 CPPN so far (mean over runs). "
+                "Right: per offspring, the area under that curve (as the mean over evaluations) "
+                "against the area between the 5+5 and the initial learning curves (mean "
+                "difference of best speed)."
+            ),
+            Paragraph(
+                f"Ours: {fit_text}{rho_text} over {len(kept)} offspring. Thesis: R^2 = "
+                f"{thesis.FIGURE_8_5_FIT['r2']}, p = {thesis.FIGURE_8_5_FIT['p']} over 9 "
+                "offspring; retention falls fast in the first 100-200 evaluations and settles "
+                "near 50 %."
+            ),
+            Figure("Figure 8.5", "lamarck_fig8_5.png"),
+        ),
+    )
