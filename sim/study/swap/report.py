@@ -13,6 +13,7 @@ from scipy import stats
 from genome.body import Body
 from genome.tree_distance import tree_edit_distance
 from sim.study.cpg_trials import servo_summary
+from sim.study.evolution import EvolutionSettings
 from sim.study.plotting import p_text, save
 from sim.study.report_model import Block, Bullets, Figure, Paragraph, Report, Section, Table
 from sim.study.swap.figures import (
@@ -123,7 +124,8 @@ class _Groups:
 
 def _intro(params: SwapParams, command: str) -> list[Block]:
     _, unit = fitness_unit(params)
-    n, groups, e = params.robots, params.groups, params.evolution
+    n, groups = params.robots, params.groups
+    e = EvolutionSettings.from_json(params.evolution)
     blocks: list[Block] = [
         Paragraph(f"Made by `{command}`." if command else ""),
         Paragraph(
@@ -138,14 +140,14 @@ def _intro(params: SwapParams, command: str) -> list[Block]:
             "the matrix."
         ),
     ]
-    hyperneat = e["hyperneat"]["population_size"]
+    hyperneat = e.hyperneat.population_size
     if "random" in groups:
         blocks.append(
             Paragraph(
                 f"Group 1: random bodies drawn like an evolution's first generation "
-                f"({e['min_parts']}-{e['max_parts']} parts, N({e['mu_parts']:g}, "
-                f"{e['sigma_parts']:g}) parts wanted, >= {e['min_active_hinges']} active "
-                f"hinges), each brain the best of {e['budget']} HyperNEAT evaluations on its "
+                f"({e.min_parts}-{e.max_parts} parts, N({e.mu_parts:g}, "
+                f"{e.sigma_parts:g}) parts wanted, >= {e.min_active_hinges} active "
+                f"hinges), each brain the best of {e.budget} HyperNEAT evaluations on its "
                 f"body ({hyperneat} CPPNs per generation, random minimal CPPNs to start)."
             )
         )
@@ -153,9 +155,9 @@ def _intro(params: SwapParams, command: str) -> list[Block]:
         blocks.append(
             Paragraph(
                 f"Group 2: the fittest {n} of all robots born in {params.lineages} "
-                f"{e['inheritance']} lineages of {e['robots']} robots x {e['generations']} "
-                f"generations (each robot learns for {e['budget']} HyperNEAT evaluations, "
-                f"seeded {e['scheme']} from its parents; `sim.study.evolution`)."
+                f"{e.inheritance} lineages of {e.robots} robots x {e.generations} "
+                f"generations (each robot learns for {e.budget} HyperNEAT evaluations, "
+                f"seeded {e.scheme} from its parents; `sim.study.evolution`)."
             )
         )
     return blocks
