@@ -1,6 +1,5 @@
 """The robot's config file (robot.toml): model, reader, writer and the config for a body."""
 
-from firmware.config.checks import config_problems
 from firmware.config.fields import ConfigError
 from firmware.config.for_body import config_for_body
 from firmware.config.model import (
@@ -33,6 +32,7 @@ from firmware.config.model import (
     ServoBackend,
     ServoConfig,
     TrackingConfig,
+    config_problems,
 )
 from firmware.config.reader import config_from_document, load_config, parse_config
 from firmware.config.writer import config_document, dump_config, write_config

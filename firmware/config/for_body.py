@@ -9,9 +9,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from firmware.config.checks import config_problems
 from firmware.config.fields import ConfigError
-from firmware.config.model import HardwareConfig, RobotConfig, ServoConfig
+from firmware.config.model import HardwareConfig, RobotConfig, ServoConfig, config_problems
 from firmware.hal.pca9685 import CHANNELS as PCA9685_CHANNELS
 from firmware.hal.pins import BH1750_ADDRESS, SERVO_GPIOS_2016
 from firmware.hal.servo_calibration import ServoCalibration

@@ -12,7 +12,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from firmware.config.checks import config_problems
 from firmware.config.fields import ABSENT, ConfigError, Table, read
 from firmware.config.model import (
     I2C_ADDRESS,
@@ -22,6 +21,7 @@ from firmware.config.model import (
     RobotConfig,
     ServoConfig,
     ServoEntry,
+    config_problems,
 )
 from firmware.hal.pins import BH1750_ADDRESS
 
