@@ -19,8 +19,8 @@ from firmware.brains.spline import SplineBrain, SplinePolicy
 from firmware.learning.es import MuPlusOneES
 from firmware.learning.hyperneat import HyperNEAT
 from firmware.learning.rlpower import RLPower, RLPowerConfig
-from genome import zoo
 from genome.body import Body
+from genome.formats import read_zoo
 
 TICK_S = 0.02  # 50 Hz
 
@@ -60,14 +60,14 @@ def brains(body: Body) -> dict[str, Brain]:
 def main() -> None:
     """Print the figures with their targets."""
     for name in ("spider9", "spider17"):
-        body = zoo.load(name).body
+        body = read_zoo(name).body
         n = len(body.active_hinges())
         for kind, brain in brains(body).items():
             print(
                 f"{kind:6s} brain tick, {name} ({n} hinges): {tick_us(brain):6.1f} us"
                 "  (target <= 50 us for 8 hinges)"
             )
-    body = zoo.load("spider9").body
+    body = read_zoo("spider9").body
     n = len(body.active_hinges())
     for variant in "ABCD":
         rl = RLPower(n, 3, RLPowerConfig(variant=variant))

@@ -41,8 +41,7 @@ from firmware.config import (
 from firmware.credentials import RobotKey, generate_key_file, issue_certificate
 from firmware.mating.envelope import encode, seal
 from firmware.mating.messages import Message
-from genome import zoo
-from genome.formats import write_genome
+from genome.formats import read_zoo, write_genome
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -82,7 +81,7 @@ def run(seconds: float, flooded: bool, kind: str = "junk") -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
         port, peer = free_udp_port(), free_udp_port()
-        genome = zoo.load("spider9")
+        genome = read_zoo("spider9")
         key = generate_key_file(tmp / "robot.key")
         arena = ArenaServer(
             ServerConfig(

@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from firmware.config import PathsConfig, TrackingConfig, config_for_body, write_config
-from genome import zoo
+from genome.formats import read_zoo
 
 ROOT = Path(__file__).resolve().parent.parent
 UNIT_STOP_TIMEOUT_S = 10.0
@@ -55,7 +55,7 @@ def trial(settle_s: float) -> tuple[float, int]:
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
         config = tmp / "robot.toml"
-        robot = config_for_body(zoo.load("spider9").body, "bench", 5, evaluation_time_s=1.0)
+        robot = config_for_body(read_zoo("spider9").body, "bench", 5, evaluation_time_s=1.0)
         write_config(
             robot.replace(
                 tracking=TrackingConfig(url=f"http://127.0.0.1:{port}"),  # default patience

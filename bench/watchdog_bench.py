@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from firmware.config import PathsConfig, config_for_body, write_config
-from genome import zoo
+from genome.formats import read_zoo
 
 ROOT = Path(__file__).resolve().parent.parent
 GPIOS = (17, 18, 27)  # the first three of the 2016 robot's servo GPIOs
@@ -65,7 +65,7 @@ def trial(folder: Path) -> float:
     try:
         wait(port_file.exists)
         port = port_file.read_text().strip()
-        body = zoo.load("snake5").body
+        body = read_zoo("snake5").body
         servos = config_for_body(body, "bench", 5, servo_backend="pigpio").hardware.servos
         config = config_for_body(
             body, "bench", 5, servo_backend="pigpio", servos=servos[: len(GPIOS)]

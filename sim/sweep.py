@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from genome import zoo
+from genome.formats import read_zoo
 from genome.genome import Genome
 from genome.variation import random_genome
 from sim.physics import DEFAULT_PHYSICS, PhysicsSettings
@@ -105,7 +106,7 @@ def random_policy_run(
 
 def _outcome(job: tuple[str, int | None, float, PhysicsSettings]) -> BodyOutcome:
     name, seed, seconds, settings = job
-    genome = zoo.load(name) if seed is None else random_genome(seed, name=name)
+    genome = read_zoo(name) if seed is None else random_genome(seed, name=name)
     problem, overshoot = random_policy_run(
         genome, name, seconds, 0 if seed is None else seed, settings
     )

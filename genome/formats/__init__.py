@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 from types import MappingProxyType
 
+from genome import zoo
 from genome.formats.common import GenomeFileError, ParsedGenome
 from genome.genome import Genome
 from genome.validation import DEFAULT_LIMITS, Limits, body_errors
@@ -87,8 +88,6 @@ def resolve(ref: str | Path) -> Path:
         return path
     if path.suffix or len(path.parts) > 1:
         raise GenomeFileError(str(ref), None, "no such file")
-    from genome import zoo
-
     try:
         return zoo.path(str(ref))
     except KeyError:
@@ -136,9 +135,16 @@ def limits_for(ref: str | Path) -> Limits:
     study's limits (genome.zoo.ZOO_LIMITS) for a zoo robot."""
     if Path(ref).exists():
         return DEFAULT_LIMITS
-    from genome import zoo
-
     return zoo.ZOO_LIMITS
+
+
+def read_zoo(name: str) -> Genome:
+    """A zoo robot's genome, named after the robot, unchecked; KeyError lists the known names."""
+    from genome.formats.robogen_text import parse_robogen
+
+    file = zoo.path(name)
+    parsed = parse_robogen(file.read_text(encoding="utf-8"), source=str(file))
+    return replace(parsed.genome, name=name)
 
 
 def read_genome(ref: str | Path, limits: Limits | None = None, check: bool = True) -> Genome:
@@ -199,6 +205,7 @@ __all__ = [
     "parse_text",
     "read_genome",
     "read_text_file",
+    "read_zoo",
     "resolve",
     "write_genome",
 ]

@@ -1,17 +1,16 @@
 """Benchmark robots as RoboGen text files: the twelve of thesis ch. 4 and the three genome
 listings of thesis §5.6 (see README.md here for where each one comes from).
 
+This is the catalogue only (names, files, limits); genome.formats.read_zoo parses a robot.
+
 The number in a ch. 4 name counts the core and the fixed bricks (equivalently: the active
 hinges plus one), as in the Revolve robot files the thesis used; spider9 has 17 parts.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
-from genome.formats.robogen_text import parse_robogen
-from genome.genome import Genome
 from genome.validation import Limits
 
 _DIR = Path(__file__).resolve().parent
@@ -48,10 +47,3 @@ def path(name: str) -> Path:
     if name not in _NAMES:
         raise KeyError(f"no zoo robot {name!r}; known: {', '.join(_NAMES)}")
     return _DIR / f"{name}.txt"
-
-
-def load(name: str) -> Genome:
-    """A zoo robot's genome, named after the robot."""
-    file = path(name)
-    parsed = parse_robogen(file.read_text(encoding="utf-8"), source=str(file))
-    return replace(parsed.genome, name=name)

@@ -79,10 +79,10 @@ def test_robots_arena_and_docs_agree_on_one_port() -> None:
 
     from arena.server.config import DEFAULT_PORT
     from firmware.config import TrackingConfig, config_for_body
-    from genome import zoo
+    from genome.formats import read_zoo
 
     robot = urlparse(TrackingConfig().url).port
-    packed = urlparse(config_for_body(zoo.load("spider9").body, "s", 3).tracking.url).port
+    packed = urlparse(config_for_body(read_zoo("spider9").body, "s", 3).tracking.url).port
     documented = set(
         re.findall(r"http://arena\.local:(\d+)", (ROOT / "docs" / "robot-setup.md").read_text())
     )

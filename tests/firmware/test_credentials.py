@@ -29,7 +29,7 @@ from firmware.credentials import (
 )
 from firmware.mating.credentials import CertificateKeeper
 from firmware.tracking import TrackingClient
-from genome import zoo
+from genome.formats import read_zoo
 from tests.credentials import ARENA, ARENA_PUBLIC, certified
 
 
@@ -152,7 +152,7 @@ def test_the_keeper_caches_refreshes_and_backs_off() -> None:
 def test_keygen_makes_the_key_once_and_prints_the_registration(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    config = config_for_body(zoo.load("spider9").body, "spider9", 3)
+    config = config_for_body(read_zoo("spider9").body, "spider9", 3)
     config = config.replace(paths=PathsConfig(key=tmp_path / "robot.key"))
     write_config(config, tmp_path / "robot.toml")
     assert main(["keygen", "--config", str(tmp_path / "robot.toml")], io.StringIO()) == 0

@@ -17,6 +17,7 @@ from genome.formats import (
     format_of,
     parse_text,
     read_genome,
+    read_zoo,
     write_genome,
 )
 from genome.formats.common import GenomeFileError
@@ -86,7 +87,7 @@ def test_text_yaml_json_text_conversion_keeps_the_body(tmp_path: Path) -> None:
 def test_zoo_names_and_missing_files(tmp_path: Path) -> None:
     for name in zoo.names():
         genome = read_genome(name, zoo.ZOO_LIMITS)
-        assert genome.body == zoo.load(name).body and genome.name == name
+        assert genome.body == read_zoo(name).body and genome.name == name
     err = error_of("not-a-robot")
     assert err.source == "not-a-robot" and "no zoo robot" in err.message and "spider9" in str(err)
     missing = tmp_path / "nope.txt"

@@ -10,6 +10,7 @@ import pytest
 
 from genome import zoo
 from genome.body import Body, Part
+from genome.formats import read_zoo
 from genome.formats.robogen_text import parse_robogen, write_robogen
 from genome.parts import PartType
 from genome.validation import body_errors
@@ -108,7 +109,7 @@ def test_unknown_name_lists_the_known_ones() -> None:
 @pytest.mark.parametrize("name", zoo.names())
 def test_robot_reads_validates_and_round_trips_byte_stably(name: str) -> None:
     text = zoo.path(name).read_text(encoding="utf-8")
-    genome = zoo.load(name)
+    genome = read_zoo(name)
     assert genome.name == name
     assert body_errors(genome.body, zoo.ZOO_LIMITS) == []
     assert len(genome.body) == PARTS[name]
@@ -118,7 +119,7 @@ def test_robot_reads_validates_and_round_trips_byte_stably(name: str) -> None:
 
 @pytest.mark.parametrize("name", CH4)
 def test_name_counts_core_and_bricks_which_is_hinges_plus_one(name: str) -> None:
-    body = zoo.load(name).body
+    body = read_zoo(name).body
     blocks = body.count(PartType.CORE) + body.count(PartType.FIXED_BRICK)
     number = re.search(r"\d+$", name)
     if number is not None:
@@ -132,7 +133,7 @@ def test_name_counts_core_and_bricks_which_is_hinges_plus_one(name: str) -> None
     ["spider9", "gecko7", "snake5", "snake7", "snake9", "babyA", "babyB", *LISTINGS],
 )
 def test_the_smaller_robots_also_meet_table_3_1(name: str) -> None:
-    assert body_errors(zoo.load(name).body) == []
+    assert body_errors(read_zoo(name).body) == []
 
 
 @pytest.mark.parametrize("name", LISTINGS)
@@ -142,30 +143,30 @@ def test_listings_keep_the_thesis_lines_and_colours_exactly(name: str) -> None:
 
 
 def test_listing_colours_mark_heredity() -> None:
-    child = zoo.load("listing-child").body
+    child = read_zoo("listing-child").body
     colours = {p.id: p.colour for p in child.parts()}
     assert colours.pop("E0") == "WHITE"
     assert {i for i, c in colours.items() if c == "BLUE"} == {"F5", "I7", "F7"}
     assert set(colours.values()) == {"GREEN", "BLUE"}
-    assert {p.colour for p in zoo.load("listing-spider").body.parts()} == {"BLUE"}
-    assert {p.colour for p in zoo.load("listing-gecko").body.parts()} == {"GREEN"}
+    assert {p.colour for p in read_zoo("listing-spider").body.parts()} == {"BLUE"}
+    assert {p.colour for p in read_zoo("listing-gecko").body.parts()} == {"GREEN"}
 
 
 def test_listing_spider_is_the_shape_of_spider9() -> None:
     # Thesis Listing 5.1 and Revolve's spider9 are the same robot up to hip rotations.
-    spider = zoo.load("listing-spider").body
-    revolve = zoo.load("spider9").body
+    spider = read_zoo("listing-spider").body
+    revolve = read_zoo("spider9").body
     assert len(spider) == len(revolve)
     assert spider.count(PartType.ACTIVE_HINGE) == revolve.count(PartType.ACTIVE_HINGE)
 
 
 def test_families_grow_by_one_segment_per_limb() -> None:
     for family, sizes in (("spider", (9, 13, 17)), ("snake", (5, 7, 9))):
-        limbs = [len(zoo.load(f"{family}{n}").body.root.children) for n in sizes]
+        limbs = [len(read_zoo(f"{family}{n}").body.root.children) for n in sizes]
         assert limbs == ([4, 4, 4] if family == "spider" else [2, 2, 2])
         for small, big in itertools.pairwise(sizes):
-            small_root = zoo.load(f"{family}{small}").body.root
-            big_root = zoo.load(f"{family}{big}").body.root
+            small_root = read_zoo(f"{family}{small}").body.root
+            big_root = read_zoo(f"{family}{big}").body.root
             for (_, a), (_, b) in zip(small_root.children, big_root.children, strict=True):
                 assert b.size() == a.size() + 2
 
@@ -175,19 +176,19 @@ def replaced(body: Body, path: tuple[int, ...], donor: Part) -> Shape:
 
 
 def test_babies_are_the_crossovers_the_thesis_names() -> None:
-    gecko7, spider9 = zoo.load("gecko7").body, zoo.load("spider9").body
-    baby_a = zoo.load("babyA").body
+    gecko7, spider9 = read_zoo("gecko7").body, read_zoo("spider9").body
+    baby_a = read_zoo("babyA").body
     # babyA: gecko7 whose core-slot-0 leg hinge carries a whole spider9 leg.
     # (All four spider9 legs are alike; the front one needs no side-face orientation shift.)
     assert replaced(gecko7, (0, 0), spider9.at((2,))) == shape(baby_a.root)
 
-    spider13, snake7 = zoo.load("spider13").body, zoo.load("snake7").body
-    baby_b = zoo.load("babyB").body
+    spider13, snake7 = read_zoo("spider13").body, read_zoo("snake7").body
+    baby_b = read_zoo("babyB").body
     snake_piece = snake7.at((2,)).with_child(0, snake7.at((2, 0)).with_child(0, None))
     # babyB: spider13 with one leg replaced by a snake7 hinge + brick.
     assert replaced(spider13, (3,), snake_piece) == shape(baby_b.root)
 
-    gecko17, baby_c = zoo.load("gecko17").body, zoo.load("babyC").body
+    gecko17, baby_c = read_zoo("gecko17").body, read_zoo("babyC").body
     path = (3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0)  # gecko17 Leg111Joint's child
     assert gecko17.at(path).type is PartType.FIXED_BRICK
     assert baby_c.at(path).type is PartType.ACTIVE_HINGE  # "one more active hinge"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from genome import zoo
+from genome.formats import read_zoo
 from genome.parts import MG90S, PartType, spec
 from genome.variation import random_genome
 from sim.layout import body_layout, box_inertia
@@ -13,7 +13,7 @@ from sim.layout import body_layout, box_inertia
 
 @pytest.mark.parametrize("name", ["spider9", "gecko7", "snake5", "listing-child"])
 def test_mass_and_links_follow_the_catalogue(name: str) -> None:
-    body = zoo.load(name).body
+    body = read_zoo(name).body
     layout = body_layout(body)
     catalogue = sum(spec(p.type).mass_kg for p in body.parts())
     assert layout.mass == pytest.approx(catalogue)
@@ -28,7 +28,7 @@ def test_mass_and_links_follow_the_catalogue(name: str) -> None:
 
 
 def test_active_hinge_splits_at_its_axis_with_the_servo_on_the_parent_side() -> None:
-    layout = body_layout(zoo.load("spider9").body)
+    layout = body_layout(read_zoo("spider9").body)
     hinge = spec(PartType.ACTIVE_HINGE)
     child = layout.links[1]
     assert child.joint is not None and child.joint.active
@@ -49,14 +49,14 @@ def test_active_hinge_splits_at_its_axis_with_the_servo_on_the_parent_side() -> 
 
 
 def test_fused_inertia_matches_one_box_when_a_link_is_one_box() -> None:
-    layout = body_layout(zoo.load("snake5").body)
+    layout = body_layout(read_zoo("snake5").body)
     tip = layout.links[-1]
     if len(tip.boxes) == 1:
         box = tip.boxes[0]
         expected = np.sort(np.diag(box_inertia(box.size, box.mass)))
         assert np.allclose(np.sort(tip.principal_inertia), expected)
     total = sum(len(link.boxes) for link in layout.links)
-    assert total == len(zoo.load("snake5").body) + len(layout.links) - 1
+    assert total == len(read_zoo("snake5").body) + len(layout.links) - 1
 
 
 def test_random_bodies_lay_out() -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from genome import zoo
+from genome.formats import read_zoo
 from sim.scenarios import learning_run
 
 SEEDS = (0, 1, 2, 3)
@@ -13,7 +13,7 @@ EVAL_SECONDS = 6.0
 
 
 def test_rl_power_d_makes_spider9_faster() -> None:
-    genome = zoo.load("spider9")
+    genome = read_zoo("spider9")
     early, late = [], []
     for seed in SEEDS:
         records = learning_run(genome, "D", EVALUATIONS, EVAL_SECONDS, seed)
@@ -31,7 +31,7 @@ def test_rl_power_d_makes_spider9_faster() -> None:
 def test_babyc_s_learned_gaits_on_the_mg90s_stay_on_the_floor_and_within_the_limits() -> None:
     # With the first twin's motor babyC learned to throw itself (airborne in 7 % of ticks,
     # hinges far past their limits); the MG90S's torque-speed line does not allow that.
-    records = learning_run(zoo.load("babyC"), "D", 20, EVAL_SECONDS, 1)
+    records = learning_run(read_zoo("babyC"), "D", 20, EVAL_SECONDS, 1)
     figures = [r.plausibility for r in records]
     assert all(f is not None for f in figures)
     assert max(f.airborne_fraction for f in figures if f is not None) <= 0.01

@@ -7,14 +7,14 @@ import math
 import pybullet as pb
 import pytest
 
-from genome import zoo
+from genome.formats import read_zoo
 from sim.plausibility import PlausibilityMonitor
 from sim.robot import SimRobot
 from sim.world import World
 
 
 def _settled(world: World) -> tuple[SimRobot, PlausibilityMonitor]:
-    robot = world.add_robot(zoo.load("spider9").body, "spider9")
+    robot = world.add_robot(read_zoo("spider9").body, "spider9")
     monitor = world.plausibility_monitor(robot)
     for _ in range(50):
         robot.set_targets([0.0] * robot.hinge_count)

@@ -10,13 +10,13 @@ import pytest
 from arena.vision.detector import MarkerDetector
 from arena.vision.locator import FloorLocator
 from arena.vision.tracker import CORE_HEIGHT
-from genome import zoo
+from genome.formats import read_zoo
 from sim.render import chase_frame, exact_calibration, overhead_frame
 from sim.world import World
 
 
 def test_the_aruco_pipeline_finds_every_robot_where_it_is() -> None:
-    genome = zoo.load("spider9")
+    genome = read_zoo("spider9")
     poses = [(0.5, 0.5, 0.3), (1.6, 1.2, 2.0), (2.5, 0.7, -1.2)]
     with World(arena=True, visuals="boxes") as world:
         robots = [
@@ -41,7 +41,7 @@ def test_the_aruco_pipeline_finds_every_robot_where_it_is() -> None:
 
 def test_a_chase_view_shows_the_robot() -> None:
     with World(visuals="cad") as world:
-        robot = world.add_robot(zoo.load("gecko7").body, "gecko7")
+        robot = world.add_robot(read_zoo("gecko7").body, "gecko7")
         image = chase_frame(world, robot, 160, 120)
     assert image.shape == (120, 160, 3)
     centre = image[40:80, 50:110].reshape(-1, 3).astype(float)
@@ -54,12 +54,12 @@ def test_a_chase_view_shows_the_robot() -> None:
 def test_visuals_are_checked(visuals: str) -> None:
     if visuals == "none":
         with World(visuals=visuals) as world:
-            world.add_robot(zoo.load("snake5").body, "snake5")
+            world.add_robot(read_zoo("snake5").body, "snake5")
         return
     with World(visuals="none") as world, pytest.raises(ValueError, match="visuals"):
         from sim.body_builder import build_body
         from sim.layout import body_layout
 
         build_body(
-            body_layout(zoo.load("snake5").body), world.client, world.settings, visuals="bogus"
+            body_layout(read_zoo("snake5").body), world.client, world.settings, visuals="bogus"
         )

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from genome import zoo
+from genome.formats import read_zoo
 from genome.parts import MG90S
 from sim.physics import PhysicsSettings
 from sim.servo_models import MG90SServo, RevolveServo, servo_model
@@ -64,7 +64,7 @@ def test_an_unknown_servo_is_refused_with_the_names() -> None:
 def test_the_law_runs_at_every_sub_step_and_acts_one_frame_late() -> None:
     settings = PhysicsSettings(servo="mg90s")
     with World(settings=settings) as world:
-        robot = world.add_robot(zoo.load("snake5").body, "snake5")
+        robot = world.add_robot(read_zoo("snake5").body, "snake5")
         calls: list[int] = []
         assert isinstance(robot._law, MG90SServo)
         law: MG90SServo = robot._law

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from firmware.hal.mpu6050 import STANDARD_GRAVITY
-from genome import zoo
+from genome.formats import read_zoo
 from sim.controllers import FirmwareController
 from sim.scenarios import Driven, add_driven, brain_genome, robot_config
 from sim.world import ARENA_LEDS, World
 
 
 def _firmware(world: World, name: str = "spider9", **overrides: object) -> Driven:
-    genome = zoo.load(name)
+    genome = read_zoo(name)
     brain = brain_genome("sine", genome, np.random.default_rng(0))
     config = robot_config(genome, name, 3, brain=brain)
     if overrides:

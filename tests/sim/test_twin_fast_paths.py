@@ -13,7 +13,7 @@ from firmware.hal import pca9685 as pca
 from firmware.hal.mock_chips import MockPCA9685, MockPCF8591
 from firmware.hal.mock_smbus import MockSMBus
 from firmware.hal.pins import PCA9685_ADDRESS
-from genome import zoo
+from genome.formats import read_zoo
 from sim.physics import PhysicsSettings
 from sim.robot import SimRobot
 from sim.servo_models import IdealServo
@@ -107,7 +107,7 @@ def _reference_targets(robot: SimRobot, targets: list[float | None], powered: li
 
 
 def test_batched_joint_commands_move_the_body_exactly_like_per_joint_commands() -> None:
-    body = zoo.load("spider9").body
+    body = read_zoo("spider9").body
     runs = []
     for batched in (True, False):
         with World(settings=IDEAL) as world:
@@ -132,7 +132,7 @@ def test_batched_joint_commands_move_the_body_exactly_like_per_joint_commands() 
 
 def test_one_core_state_read_serves_the_tracker_and_the_light_sensor() -> None:
     with World() as world:
-        robot = world.add_robot(zoo.load("spider9").body, "spider9")
+        robot = world.add_robot(read_zoo("spider9").body, "spider9")
         robot.set_targets([0.4] * robot.hinge_count)
         for _ in range(30):
             world.step()

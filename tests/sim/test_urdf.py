@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from genome import zoo
+from genome.formats import read_zoo
 from sim.layout import body_layout
 from sim.urdf import write_urdf
 from sim.world import World
@@ -20,7 +20,7 @@ START = (1.0, 1.0, 0.1)
 
 @pytest.mark.parametrize("name", ["spider9", "gecko12", "babyB", "listing-child"])
 def test_urdf_loads_and_matches_the_direct_build(name: str, tmp_path: Path) -> None:
-    genome = zoo.load(name)
+    genome = read_zoo(name)
     path = tmp_path / f"{name}.urdf"
     write_urdf(genome, path)
     ElementTree.parse(path)  # well-formed XML for other tools

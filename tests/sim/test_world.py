@@ -8,6 +8,7 @@ import pytest
 
 from arena.floor_plan import ARENA_SIZE_M
 from genome import zoo
+from genome.formats import read_zoo
 from genome.variation import random_genome
 from sim.scenarios import add_driven, brain_genome, learning_run, robot_config, run_world
 from sim.stability import SimulationError
@@ -17,7 +18,7 @@ from sim.world import World
 
 @pytest.mark.parametrize("name", zoo.names())
 def test_zoo_robot_stands_and_a_sine_brain_moves_it(name: str) -> None:
-    genome = zoo.load(name)
+    genome = read_zoo(name)
     with World() as world:
         config = robot_config(
             genome, name, 1, brain=brain_genome("sine", genome, np.random.default_rng(0))
@@ -34,7 +35,7 @@ def test_zoo_robot_stands_and_a_sine_brain_moves_it(name: str) -> None:
 
 def test_a_limp_robot_rests_on_the_floor() -> None:
     with World() as world:
-        robot = world.add_robot(zoo.load("spider9").body, "spider9")
+        robot = world.add_robot(read_zoo("spider9").body, "spider9")
         for _ in range(100):
             world.step()
         centre, rotation = robot.core_frame()
@@ -54,7 +55,7 @@ def test_random_bodies_do_not_blow_up_or_overshoot_under_random_policies() -> No
 
 def test_a_blow_up_names_the_robot_and_the_time() -> None:
     with World() as world:
-        robot = world.add_robot(zoo.load("gecko7").body, "gecko7")
+        robot = world.add_robot(read_zoo("gecko7").body, "gecko7")
         for _ in range(10):
             world.step()
         pb.resetBaseVelocity(
@@ -69,7 +70,7 @@ def test_a_blow_up_names_the_robot_and_the_time() -> None:
 
 
 def test_several_robots_share_the_arena() -> None:
-    genome = zoo.load("spider9")
+    genome = read_zoo("spider9")
     with World(arena=True) as world:
         robots = [
             world.add_robot(genome.body, f"s{i}", (0.5 + 0.6 * i, 0.5), 0.0, i) for i in range(3)
@@ -84,7 +85,7 @@ def test_several_robots_share_the_arena() -> None:
 
 
 def test_the_same_seed_gives_the_same_run() -> None:
-    genome = zoo.load("spider9")
+    genome = read_zoo("spider9")
     runs = [learning_run(genome, "D", 3, 2.0, seed=5) for _ in range(2)]
     other = learning_run(genome, "D", 3, 2.0, seed=6)
     assert runs[0] == runs[1]
