@@ -1,7 +1,10 @@
-"""What `make demo` runs until the whole life cycle lands: the genome's side of one
-reproduction of thesis §5.6. The blue spider and the green gecko of Listings 5.1 and 5.2 are
-read and checked, measured and compared, and recombined into a child whose colours show which
-parent each part came from; the child is written in all three formats."""
+"""`make genome-demo`: the genome's side of one reproduction of thesis §5.6, on its own.
+
+The blue spider and the green gecko of Listings 5.1 and 5.2 are read and checked, measured and
+compared (tree edit distance), and recombined into a child whose colours show which parent each
+part came from; the parents and the child are written in all three formats (.txt, .yaml, .json).
+`make demo` runs the whole life cycle in the twin instead (`python -m sim life`).
+"""
 
 from __future__ import annotations
 
