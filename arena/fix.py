@@ -1,16 +1,5 @@
-"""A robot's position fix on the arena floor: what tracking produces and the server stores."""
+"""Old home of Fix, now arena.vision.pose_filter.Fix (sim/life_arena.py and life_tracking.py)."""
 
-from __future__ import annotations
+from arena.vision.pose_filter import Fix
 
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class Fix:
-    """Where a marker was seen: floor metres, heading counter-clockwise from +x (rad), time (s)."""
-
-    marker: int
-    x: float
-    y: float
-    heading: float
-    t: float
+__all__ = ["Fix"]

@@ -11,7 +11,7 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
-from arena.fix import Fix
+from arena.vision.pose_filter import Fix
 from sim.body_builder import BuiltBody
 from sim.physics import PhysicsSettings
 from sim.servo_models import IdealServo, substep_law

@@ -7,9 +7,9 @@ import threading
 from collections.abc import Iterator, Sequence
 from typing import Protocol
 
-from arena.fix import Fix
 from arena.server.config import CameraConfig
 from arena.server.tracker import Tracker
+from arena.vision.pose_filter import Fix
 
 log = logging.getLogger(__name__)
 

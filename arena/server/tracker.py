@@ -18,7 +18,6 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from arena.fix import Fix
 from arena.server.config import ServerConfig
 from arena.server.store import ClosedWindow, EvaluationRow, Store
 from arena.server.trails import (
@@ -29,6 +28,7 @@ from arena.server.trails import (
     TrailState,
     Window,
 )
+from arena.vision.pose_filter import Fix
 
 LIFE_STATES = ("learning", "evaluating", "fertile", "mating", "cooldown")
 

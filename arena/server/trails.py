@@ -17,7 +17,7 @@ from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from arena.fix import Fix
+from arena.vision.pose_filter import Fix
 from firmware.tracking import MAX_PLAUSIBLE_SPEED_M_S  # the robots' limit, shared
 
 DIRECTED_EPSILON = 1e-9  # the "infinitesimal constant" of eq. 6.5

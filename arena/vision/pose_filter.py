@@ -13,7 +13,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from arena.fix import Fix
+
+@dataclass(frozen=True)
+class Fix:
+    """Where a marker was seen: floor metres, heading counter-clockwise from +x (rad), time (s).
+
+    What tracking produces (this filter, or a tracker pushing fixes over HTTP) and the
+    server's tracker stores.
+    """
+
+    marker: int
+    x: float
+    y: float
+    heading: float
+    t: float
 
 
 @dataclass(frozen=True)

@@ -6,11 +6,10 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from arena.fix import Fix
 from arena.vision.calibration import Calibration, load_calibration
 from arena.vision.detector import DetectorSettings, MarkerDetector
 from arena.vision.locator import FloorLocator, FloorPose, expected_marker_px
-from arena.vision.pose_filter import FilterSettings, PoseFilter
+from arena.vision.pose_filter import FilterSettings, Fix, PoseFilter
 from arena.vision.sources import CaptureSettings, Frame, FrameSource, open_source
 from genome.parts import PartType, spec
 from hardware.cad.dims import MARKER_SIDE, MM_PER_M

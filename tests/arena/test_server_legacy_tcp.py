@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from arena.fix import Fix
 from arena.server import legacy_tcp
 from arena.server.config import ConfigError, ServerConfig, parse_config
 from arena.server.legacy_tcp import LegacyProtocol, LegacyTcpServer
 from arena.server.tracker import Tracker
 from arena.server.trails import TrailParams
+from arena.vision.pose_filter import Fix
 from tests.waiting import SAFETY_TIMEOUT_S, wait_until
 
 

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from arena.fix import Fix
 from arena.server.app import create_app, service_of
 from arena.server.config import ServerConfig
 from arena.server.store import RobotRow, Store
 from arena.server.tracker import Tracker
 from arena.server.trails import TrailParams
+from arena.vision.pose_filter import Fix
 from tests.arena.server_fixtures import ADMIN, TRACKER, fix, keyed_config
 from tests.waiting import SAFETY_TIMEOUT_S, wait_until
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from arena.fix import Fix
 from arena.server.trails import Trail, TrailParams, angle_between, directed_fitness
+from arena.vision.pose_filter import Fix
 
 EXACT = TrailParams(smoothing_s=0.0, deadband_m=0.0)
 

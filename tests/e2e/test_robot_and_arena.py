@@ -6,8 +6,8 @@ import json
 import urllib.request
 from pathlib import Path
 
-from arena.fix import Fix
 from arena.server.runner import ArenaServer
+from arena.vision.pose_filter import Fix
 from firmware.credentials import RobotKey
 from firmware.tracking import TrackingClient
 from tests.arena.server_fixtures import ROBOT3_KEY, keyed_config

@@ -7,7 +7,6 @@ from typing import Any
 
 from flask import Blueprint, Response, jsonify, request
 
-from arena.fix import Fix
 from arena.server.api.context import require_robot, require_tracker, service
 from arena.server.api.errors import ApiError
 from arena.server.api.payloads import (
@@ -29,6 +28,7 @@ from arena.server.api.validation import (
     query_number,
 )
 from arena.server.tracker import NoFixError, UnknownRobotError
+from arena.vision.pose_filter import Fix
 
 MAX_FIXES_PER_BATCH = 10_000
 MAX_TRAIL_POINTS = 2000
