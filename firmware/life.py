@@ -1,21 +1,4 @@
-"""The robot's life as a state machine: learning, evaluating, fertile, mating, cooldown.
-
-Pure and tick-driven (the caller passes its time), so the runtime, the tests and the twin
-run the same life. Learning and evaluating follow the learner (evaluating while a window
-runs). A robot becomes fertile (thesis §5.4.3) when its light level reaches the threshold
-(85 % of the maximum), or, with `fertility = "fitness"`, once its best fitness reaches a
-threshold. Fertility lasts while the condition holds, plus `fertile_hold_s` so a flickering
-sensor does not break off a handshake; once fertile, the light may sink `light_hysteresis`
-below the threshold (a robot that stops at the edge of the light settles a little). The
-mating agent reports an agreement (-> mating) and the end of the upload (-> cooldown); the
-cooldown lasts `cooldown_s` (by default the 2016 robots' 10 evaluations), then life starts
-over with learning.
-
-A fertile robot waits for a mate (`waiting`): from the moment it turns fertile it stands
-still, without learning, for up to `wait_for_mate_s`, and through the handshake and upload;
-if nobody came it resumes learning (still fertile while the light holds). The wait starts
-afresh each time the robot turns fertile again; learning resumes with the cooldown.
-"""
+"""The robot's life as a pure state machine: learning, evaluating, fertile, mating, cooldown."""
 
 from __future__ import annotations
 

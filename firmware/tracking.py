@@ -1,19 +1,4 @@
-"""Client of the arena's tracking server: start an evaluation window, fetch its fitness.
-
-API (DESIGN.md "Arena HTTP API"), JSON over HTTP:
-  POST <url>/api/tracking/<marker>/start    -> 2xx (the window restarts now)
-  GET  <url>/api/tracking/<marker>/fitness  -> {"displacement_m": float, "path_length_m": float,
-                                               "duration_s": float}
-(the arena's `displacement`, `path`, `duration` (no unit suffix) are accepted too; a body
-with `"valid": false`, or HTTP 404 for a marker the camera has not seen, means no fitness.)
-When the robot has its key (paths.key), every request is signed with it (X-Tol-* headers:
-firmware.credentials.signed_requests); the key itself never travels.
-  GET  <url>/api/robots/<marker>/certificate -> the arena's certificate of this robot's key
-Every request has a timeout (name resolution included) and a bounded number of retries with a
-doubling backoff; a client never raises for network trouble, it answers None / False and says
-why in `last_error`. A measurement no walking robot could make is not a fitness
-(`implausibility`); the arena applies the same speed limit to its own reports.
-"""
+"""Client of the arena's tracking server: start an evaluation window, fetch its fitness."""
 
 from __future__ import annotations
 

@@ -1,31 +1,4 @@
-"""CPG brain: one differential oscillator per active hinge, neighbours coupled through their
-x neurons (thesis §7.2, §8.2.1, §10.2.2).
-
-Dynamics. For hinge i, with x_j the x neurons of its neighbours:
-    dx_i/dt = s * (w_yx_i * y_i + bias_x_i + sum_j w_ji * x_j)
-    dy_i/dt = s * (w_xy_i * x_i + bias_y_i)
-where s is `time_scale` (1 = the thesis' equations in seconds). Opposite-sign w_xy, w_yx give
-a periodic, bounded orbit with angular frequency s * sqrt(-w_xy * w_yx).
-Output: command f = (w_xo * x_i - bias) * gain, hinge angle = clip(f, -1, 1) * hinge range (the
-same normalised command as the spline brain; FACTS §4).
-
-Neighbours. The thesis couples "hinges separated by a single component". We read this on the
-body tree: two active hinges are neighbours when the tree path between them has one or two
-edges, i.e. one is attached to the other, or both are attached to the same part, or one hangs
-from a part attached to the other (hinge - part - hinge). On spider9 this couples the four
-core-mounted hinges with each other (through the core) and each with the outer hinge of its own
-leg (through the leg brick): a chain-like network across the body, as in Fig. 8.2.
-
-Integration. The system is linear, dz/dt = A z + b, so one classic RK4 step of length h is the
-affine map z -> T4(hA) z + h (I + hA/2 + (hA)^2/6 + (hA)^3/24) b, with T4 the degree-4 Taylor
-polynomial of exp. The brain precomputes that map for the tick's dt (recomputed only when dt
-changes; sub-stepped so h * |A| <= 0.5), so a tick is one small matrix-vector product. For an
-oscillator the amplitude's factor per step is 1 - (wh)^6/144 + O((wh)^8): at 50 Hz and
-w = 2 pi rad/s (1 Hz) it loses under 0.1 % over ten minutes. Plain explicit Euler multiplies it by
-sqrt(1 + (wh)^2) per step instead: e^(0.5 * (wh)^2 * steps), about e^(237) in the same run.
-The state is clamped to +-STATE_LIMIT so that non-oscillating parameter sets (same-sign weights,
-unstable couplings) saturate instead of overflowing.
-"""
+"""CPG brain: one differential oscillator per active hinge, neighbours coupled (see README.md)."""
 
 from __future__ import annotations
 

@@ -1,33 +1,4 @@
-"""CPPN: a small feed-forward network of mixed activations that writes a body's CPG (thesis
-§6.2.2, §8.2.2, §10.2.2).
-
-Network. Inputs have keys -1..-n_inputs, outputs 0..n_outputs-1, hidden nodes n_outputs and up
-(neat-python's key convention, so NEAT genomes convert one to one). A node's value is
-activation(bias + sum of weight * source value) over its enabled incoming connections;
-inputs are passed through unchanged. Connections carry NEAT innovation numbers and node keys
-double as node innovation numbers: together they are the gene identities used for
-recombination and for parental retention (`GeneSet`).
-
-Activations (what each name computes here): sine sin(z), cosine cos(z), gaussian exp(-z^2/2),
-sigmoid 1/(1+exp(-z)), tanh tanh(z), linear z, abs |z|, step 1 if z > 0 else 0.
-
-CPG queries (`cpg_from_cppn`). Inputs (x1, y1, z1, x2, y2, z2); outputs (weight, bias, gain).
-For an active hinge at top-down grid cell (x, y) (`genome.geometry.hinge_coordinates`, core at
-(0, 0)) its x neuron sits at (x, y, 1), its y neuron at (x, y, -1), its output node at
-(x, y, 0); a node's own parameters are queried with the second coordinate set to (0, 0, 0):
-
-    w_xy (x -> y)          weight of (x, y,  1,  x, y, -1)
-    w_yx (y -> x)          weight of (x, y, -1,  x, y,  1)
-    w_xo (x -> output)     weight of (x, y,  1,  x, y,  0)
-    bias_x                 bias   of (x, y,  1,  0, 0,  0)
-    bias_y                 bias   of (x, y, -1,  0, 0,  0)
-    output bias, gain      bias, gain of (x, y, 0, 0, 0, 0)
-    coupling j -> i        weight of (xj, yj, 0,  xi, yi, 0)   (x neuron of hinge j to hinge i)
-
-The gain output is ignored for x and y neurons (they have none); bias and gain are ignored for
-connection queries, as in the thesis. Neighbours (which couplings exist) follow
-`firmware.brains.cpg.hinge_neighbours`.
-"""
+"""CPPN: a small feed-forward network that writes a body's CPG (see README.md)."""
 
 from __future__ import annotations
 

@@ -1,46 +1,4 @@
-"""HyperNEAT lifetime learner: NEAT evolves CPPNs that write the body's CPG (thesis §8.2.2,
-§10.3.2, Table 10.2).
-
-The learner proposes CPPN brain genomes ({"kind": "cppn"}); the caller decodes each into the
-robot's CPG with `firmware.brains.cppn.cpg_from_cppn` and reports its fitness. A generation is
-`population_size` CPPNs evaluated one after the other (time sharing); then the next generation
-is bred: the best 10 % are kept with their fitness (elitism; not evaluated again) and the rest
-(9 of 10) are offspring. Each offspring's species is that of a binary-tournament winner over
-the whole population; its two parents are binary-tournament winners within that species, or,
-when the species has a single member, that member and the best of a random other species;
-the child is their NEAT crossover, then mutated. (The thesis does not say how an offspring's
-species is picked; taking a tournament winner's gives fitter species more offspring.)
-An invalid evaluation (tell(None)) is dropped and the same CPPN is asked for again. Elites keep
-the fitness they were measured with; on a noisy robot a lucky elite can linger.
-
-What neat-python 2.0 does here: the genome (node and connection genes), mutation (weights,
-biases, activations, add-node and add-connection with innovation numbers), crossover aligned by
-innovation number, and the compatibility distance used for speciation. What we do ourselves,
-and why:
-- Selection and elitism: neat-python's DefaultReproduction gives species fitness-shared spawn
-  counts and picks parents uniformly from a truncated species; §8.2.2 asks for tournaments.
-- Speciation bookkeeping: a short loop over neat-python's distance (each CPPN joins the
-  species of the closest representative within the threshold, or founds one), so species and
-  representatives are plain JSON in the checkpoint.
-- Randomness: neat-python draws from the global `random` module. Every call into it runs under
-  `_seeded_random`, which saves the global state, seeds it from our numpy Generator and
-  restores it afterwards: runs are reproducible, the Generator's state (in `state()`) is the
-  only random state, and other users of `random` are left alone (not thread-safe: one learner
-  per thread at a time).
-- Innovation and node counters: neat-python keeps them on its config object (an
-  InnovationTracker and an itertools.count); we install ours before each breeding step and read
-  them back, so they go into the checkpoint and one parent's numbers can be offset when two
-  parents' CPPNs are merged (firmware.learning.seeding).
-- JSON: genomes are stored as CPPN brain genomes, converted to and from neat-python genes.
-
-Table 10.2 mapping: p_weight / sigma_weight -> each connection's weight is perturbed with that
-probability by N(0, sigma); p_param / sigma_param -> the same for each node's bias; p_augment ->
-probability of one structural augmentation per offspring (add a node or add a connection, with
-equal chance). Our choices where the thesis is silent: activation change probability 0.1,
-weights and biases limited to +-3, initial weights and biases N(0, 1), no deletions,
-compatibility threshold 1.5 (coefficients 1.0 disjoint, 0.5 weight). New CPPNs are minimal:
-every input connected to every output, random weights, activations and biases.
-"""
+"""HyperNEAT lifetime learner: NEAT evolves CPPNs that write the body's CPG (see README.md)."""
 
 from __future__ import annotations
 

@@ -1,42 +1,4 @@
-"""RL PoWER gait learning on cyclic splines (thesis §4.3, Algorithm 1/3, Table 5.3), variants A-D.
-
-One update, after the fitness (reward) R of the current policy arrives:
-  1. rank: insert the policy into the list of the k best (k + 1 elitist selection);
-  2. grow: every `growth_interval` evaluations, one more control point; the current policy and
-     every ranked policy are re-interpolated onto the new size (their curves stay close);
-  3. exploit: next = current + sum_i R_i (P_i - current) / (eps + sum_i R_i) over the parents.
-     Algorithm 1 line 16 prints (policy - p), which would move *away* from the good policies;
-     eq. 4.3-4.4 and PoWER itself (Kober & Peters) move towards them, so this is P_i - current.
-     The relative form equals eq. 4.3's weighted mean up to eps, and stays at the current
-     policy (instead of collapsing to 0) when every reward is 0;
-  4. explore: add N(0, sigma^2) to every control point, then clip to [0, 1] (the spline's value
-     range; a point outside it would be clamped by the servo mapping anyway, and clipping
-     keeps the learner's search space the genome's valid space);
-  5. the variance decays: variance <- variance * decay (per valid evaluation).
-
-Reward memory (ours; default 1 = the thesis's RL PoWER): before a new reward is ranked, every
-ranked reward is multiplied by `reward_memory`. Online in a bounded arena the world changes
-under the learner (a gait that walked well on open floor scores nothing against a wall), and
-with a memory below 1 old rewards fade, so the ranking follows what works where the robot is
-now. Rewards are stored decayed, so a checkpoint resumes exactly.
-
-Variants: A is the original (parents = all k ranked policies, sigma = sqrt(variance)).
-B picks two parents by two independent binary tournaments among the ranked policies (each
-draws two distinct members uniformly, the better wins; the two winners may be the same
-policy) and weights them by reward exactly as eq. 4.3-4.4 do over all k.
-C uses a self-adaptive global step size, sigma' = sigma * exp(tau N(0,1)), mutated before each
-new individual and used instead of sqrt(variance) (the decay schedule is not applied in C/D:
-self-adaptation replaces the hand-set schedule). For selection to act on sigma, every
-policy remembers the sigma that created it, and the sigma to mutate is recombined from the
-parents like the control points (same reward weights). D = B + C.
-
-With one seed the four variants draw the same random numbers in the same order (each draws
-the two tournaments and the sigma mutation, and uses what it needs), so comparisons between
-variants use common random numbers.
-
-Invalid evaluations (tell(None)) are discarded: nothing changes, the same policy comes again.
-Rewards must be >= 0 (they are weights); eq. 4.2 gives such rewards (see fitness.py).
-"""
+"""RL PoWER gait learning on cyclic splines, variants A-D (see README.md)."""
 
 from __future__ import annotations
 

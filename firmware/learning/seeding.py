@@ -1,21 +1,4 @@
-"""Seeding a newborn's HyperNEAT population from its two parents, and parental retention
-(thesis §8.2.3, §9.3, §10.3.3, §10.4).
-
-Schemes: "5+5" takes the best 5 CPPNs of each parent; "3+3+4" the best 3 of each plus 4 new
-minimal CPPNs (every input to every output, random weights and parameters).
-Inheritance: Lamarckian passes on what a parent learned, Darwinian what it was born with;
-both come from `HyperNEAT.heritage(inheritance)` (best first).
-Innovation numbers: the two parents ran separate NEATs, so the same numbers mean different
-genes. Parent A's CPPNs are kept as they are; parent B's connection innovation numbers are
-shifted above A's largest and its hidden-node keys above A's largest hidden key (inputs and
-outputs are the same nodes in every CPPN and keep their keys). The child's learner numbers new
-genes above both.
-Parental retention: the share of genes of a CPPN that came from the parents: (hidden nodes
-+ connections whose key / innovation number was in the seeded parental CPPNs) / (all hidden
-nodes + connections). Input and output nodes are left out: every CPPN has them, so they say
-nothing about inheritance (§8.3.3 counts "nodes and connections present from the parental
-CPPNs"). A CPPN with no hidden nodes and no connections has retention 1.
-"""
+"""Seeding a newborn's HyperNEAT population from its parents; parental retention (README.md)."""
 
 from __future__ import annotations
 

@@ -1,24 +1,4 @@
-"""The 3-way handshake of Algorithm 2 as a pure state machine (no sockets, no clock).
-
-Fertile robots broadcast hellos (every 0.5 s, as the 2016 robots). The lower marker id of two
-willing robots proposes (propose -> accept -> commit); both sides then hold the same pair id,
-chosen by the proposer. Every message is resent until answered and every wait has a timeout:
-
-- seeking:   hello; propose to the lowest willing peer above me that is seeking or proposing.
-- proposing: resend `propose` every retransmit_s; an `accept` (or the target's hello saying it
-  is reserved for this pair) commits; no answer within propose_timeout_s -> abort, back off
-  from that peer, seek again. A proposal from a lower robot preempts mine (I abort mine).
-- reserved:  (I accepted) resend `accept`; a `commit` (or the proposer's hello saying it is
-  mating on this pair) commits; no commit within reserve_timeout_s -> seek again, though a
-  late commit for that pair is still taken while I am seeking.
-- committed: the agreement; the proposer keeps resending `commit` for linger_s so a lost commit
-  cannot leave the acceptor behind. Everyone refuses (abort) other pairs from then on.
-
-A robot is never reserved or committed for two pairs at once, and commits at most once per
-handshake, so each robot has at most one partner per round. propose_timeout_s is shorter
-than reserve_timeout_s, so a proposer gives up before the robot that accepted it does. A
-round with no agreement ends after round_timeout_s of seeking (the odd one out).
-"""
+"""The 3-way handshake of Algorithm 2 as a pure state machine (no sockets, no clock; README.md)."""
 
 from __future__ import annotations
 

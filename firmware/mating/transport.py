@@ -1,20 +1,4 @@
-"""UDP transport of the handshake: signed envelopes, broadcast or a fixed list of peers.
-
-Every message goes to every target (the broadcast address, or each peer); receivers keep
-what is addressed to them. Each is signed with the robot's own key and carries its arena
-certificate (firmware.mating.envelope). Incoming datagrams that are not signed by a robot
-the arena certified, are stale or repeat a nonce are dropped and counted (`rejected`). For
-tests and benchmarks the transport can lose and duplicate incoming datagrams at random
-(`drop_probability`, `duplicate_probability`, with a seeded generator), as a busy Wi-Fi
-does.
-
-A flood on the mating port must not take the control loop's time (the handshake thread
-shares the interpreter with the 50 Hz loop). So the work is bounded: a datagram is first
-checked without parsing (its size, the envelope's opening bytes and a 128-hex-digit
-signature at its end: `looks_signed`); each sender gets SENDER_RATE verifications a second
-(a robot sends a few); and at most BUDGET_PER_S datagrams a second are read at all, the rest
-waiting in the kernel's socket buffer, which drops them when full.
-"""
+"""UDP transport of the handshake: signed envelopes, broadcast or fixed peers (see README.md)."""
 
 from __future__ import annotations
 

@@ -1,19 +1,4 @@
-"""The robot's tick-driven core: time and sensor readings in, hinge targets and LED colour out.
-
-No wall clock and no I/O inside: the real-time runner, the tests and the simulated twin all
-drive it with their own time. Evaluation windows follow that time: a window runs for
-`evaluation_time_s`, then the core asks (via `TickOutput.window_end`) for the tracker's
-measurement and keeps walking with the same brain until `complete()` hands it over; the
-learner is told the fitness (None when there is no valid one), proposes the next policy, and
-the next window starts at the next tick (`TickOutput.window_started`).
-
-While the life machine says the robot waits for a mate (fertile, or mating), the core holds
-the last hinge targets and runs no window: a window under way is abandoned
-(`TickOutput.window_abandoned`, the learner is not told) and its policy starts a fresh window
-when the wait is over. The light term of the fitness is the window's mean light level or,
-with `[fitness] light_term = "gain"`, its light gain (mean of the second half minus mean of
-the first half, at least 0).
-"""
+"""The robot's tick-driven core: time and sensor readings in, hinge targets and LED out."""
 
 from __future__ import annotations
 
