@@ -56,7 +56,7 @@ def trial(folder: Path) -> float:
     port_file, pulses = folder / "port", folder / "pigpiod.csv"
     daemon = subprocess.Popen(
         [
-            *(sys.executable, "-m", "firmware.hal.mock_pigpiod", "--port", "0"),
+            *(sys.executable, "-m", "firmware.hal.mock.pigpiod", "--port", "0"),
             *("--port-file", str(port_file), "--log", str(pulses)),
         ],
         cwd=ROOT,

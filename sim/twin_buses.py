@@ -1,7 +1,7 @@
 """The twin's buses: a fake `pigpio.pi` and a fake `SMBus` whose chips are fed by physics.
 
 The firmware's drivers talk to these exactly as to the real buses. The I2C chips are the
-firmware's own register-level emulations (firmware.hal.mock_chips: PCA9685, MPU-6050,
+firmware's own register-level emulations (firmware.hal.mock.chips: PCA9685, MPU-6050,
 BH1750, PCF8591), so register semantics live in one place; here they are fed from the
 physics each tick (`TwinChips.sense`) and read back for the servo pulses
 (`TwinChips.servo_pulses`). Unlike the firmware's MockSMBus and MockPi these keep no
@@ -28,8 +28,8 @@ from firmware.hal import pca9685 as pca
 from firmware.hal.buses import PIGPIO_OUTPUT
 from firmware.hal.i2c_retry import EREMOTEIO
 from firmware.hal.light import PCF8591_AUTO_INCREMENT, PCF8591_CHANNEL_MASK
-from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock_smbus import EmulatedChip
+from firmware.hal.mock.chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
+from firmware.hal.mock.smbus import EmulatedChip
 from firmware.hal.pins import PCA9685_ADDRESS, RgbPins
 from firmware.hal.status_led import COLOURS
 

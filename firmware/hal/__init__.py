@@ -1,4 +1,4 @@
-"""Hardware drivers over bus objects (pigpio, SMBus), and mock buses emulating the chips."""
+"""Hardware drivers over bus objects (pigpio, SMBus); mock buses emulating the chips in mock/."""
 
 from firmware.hal.buses import (
     BusOpenError,
@@ -19,10 +19,16 @@ from firmware.hal.light import (
     LightSensor,
     PCF8591Photocell,
 )
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock_pigpio import MockPi, MockPigpioError
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock import (
+    ManualClock,
+    MockBH1750,
+    MockMPU6050,
+    MockPCA9685,
+    MockPCF8591,
+    MockPi,
+    MockPigpioError,
+    MockSMBus,
+)
 from firmware.hal.mpu6050 import MPU6050, AccelRange, GyroBias, GyroRange, ImuChip, ImuSample
 from firmware.hal.pca9685 import PCA9685
 from firmware.hal.pins import PinMap, RgbPins

@@ -17,9 +17,9 @@ from firmware.brains.base import SensorReadings
 from firmware.config import HardwareConfig, RobotConfig
 from firmware.hal.buses import HalError, PigpioLike, SMBusLike, open_pigpio, open_smbus
 from firmware.hal.light import BH1750, LightReading, LightSensor, PCF8591Photocell
-from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock_pigpio import MockPi
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
+from firmware.hal.mock.pi import MockPi
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.mpu6050 import MPU6050
 from firmware.hal.pca9685 import PCA9685
 from firmware.hal.servos import PCA9685Servos, PigpioServos, ServoBackend, ServoBank

@@ -22,7 +22,7 @@ import pytest
 import firmware.cli
 from firmware.cli import main
 from firmware.config import RobotConfig, load_config
-from firmware.hal.mock_chips import MockPCA9685
+from firmware.hal.mock.chips import MockPCA9685
 from firmware.runtime.hardware import RobotHardware, open_hardware
 from tests.firmware.test_firmware_hil import ROOT, _firmware, _heartbeat_running, _write
 from tests.waiting import SAFETY_TIMEOUT_S, wait_until

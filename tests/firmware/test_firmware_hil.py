@@ -236,7 +236,7 @@ def mock_pigpiod(tmp_path: Path) -> Iterator[tuple[str, Path]]:
     port_file, pulses = tmp_path / "port", tmp_path / "pigpiod.csv"
     daemon = subprocess.Popen(
         [
-            *(sys.executable, "-m", "firmware.hal.mock_pigpiod", "--port", "0"),
+            *(sys.executable, "-m", "firmware.hal.mock.pigpiod", "--port", "0"),
             *("--port-file", str(port_file), "--log", str(pulses)),
         ],
         cwd=ROOT,

@@ -13,10 +13,10 @@ from firmware.hal.buses import (
     open_smbus,
 )
 from firmware.hal.i2c_retry import EREMOTEIO, ETIMEDOUT
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock_pigpio import MockPi, MockPigpioError
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.pi import MockPi, MockPigpioError
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.pins import PinMap, RgbPins, pin_problems
 
 

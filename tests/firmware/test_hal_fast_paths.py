@@ -11,9 +11,9 @@ import pytest
 from firmware.hal import mpu6050 as mpu
 from firmware.hal import pca9685 as pca
 from firmware.hal.i2c_retry import EREMOTEIO, RetryPolicy, StaleGuard
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockMPU6050, MockPCA9685
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockMPU6050, MockPCA9685
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.servo_calibration import CalibrationTable, ServoCalibration
 from firmware.hal.servos import PCA9685Servos, ServoBank
 from genome.parts import MG90S

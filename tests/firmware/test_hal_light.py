@@ -4,9 +4,9 @@ import pytest
 
 from firmware.hal.buses import DeviceError
 from firmware.hal.light import BH1750, PCF8591, BH1750Mode, PCF8591Photocell, lux_from_bytes
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockBH1750, MockPCF8591
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockBH1750, MockPCF8591
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.smbus import MockSMBus
 
 
 def test_lux_conversion() -> None:

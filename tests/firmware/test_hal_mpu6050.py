@@ -6,9 +6,9 @@ import pytest
 
 from firmware.hal import mpu6050 as mpu
 from firmware.hal.buses import DeviceError
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockMPU6050
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockMPU6050
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.smbus import MockSMBus
 
 G = mpu.STANDARD_GRAVITY
 

@@ -4,9 +4,9 @@ import pytest
 
 from firmware.hal import pca9685 as pca
 from firmware.hal.buses import DeviceError
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockPCA9685
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockPCA9685
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.smbus import MockSMBus
 
 
 def rig() -> tuple[MockSMBus, MockPCA9685, pca.PCA9685]:

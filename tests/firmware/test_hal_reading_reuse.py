@@ -6,10 +6,10 @@ import pytest
 
 from firmware.hal.i2c_retry import EREMOTEIO, RetryPolicy, StaleGuard
 from firmware.hal.light import PCF8591Photocell
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockPCF8591
-from firmware.hal.mock_pigpio import MockPi, MockPigpioError
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockPCF8591
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.pi import MockPi, MockPigpioError
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.status_led import LifeLed, StatusLed
 
 

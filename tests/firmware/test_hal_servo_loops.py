@@ -7,9 +7,9 @@ import pytest
 from numpy.typing import ArrayLike
 
 from firmware.hal import pca9685 as pca
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockPCA9685
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockPCA9685
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.servo_calibration import CalibrationTable
 from firmware.hal.servos import ServoBank
 from tests.firmware.test_hal_fast_paths import Recorder, random_calibrations

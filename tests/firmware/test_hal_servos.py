@@ -6,10 +6,10 @@ import signal
 import numpy as np
 import pytest
 
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockPCA9685
-from firmware.hal.mock_pigpio import MockPi
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockPCA9685
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.pi import MockPi
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.pca9685 import PCA9685
 from firmware.hal.servo_calibration import ServoCalibration
 from firmware.hal.servos import PCA9685Servos, PigpioServos, ServoBank, relax_on_signals

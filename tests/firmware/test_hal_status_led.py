@@ -3,7 +3,7 @@ from __future__ import annotations
 import pytest
 
 from firmware.hal.buses import PIGPIO_OUTPUT
-from firmware.hal.mock_pigpio import MockPi
+from firmware.hal.mock.pi import MockPi
 from firmware.hal.pins import RgbPins
 from firmware.hal.status_led import LifeLed, StatusLed
 

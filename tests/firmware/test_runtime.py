@@ -10,7 +10,7 @@ import pytest
 
 from firmware.brains.base import SensorReadings
 from firmware.config import ConfigError, RobotConfig, config_for_body
-from firmware.hal.manual_clock import ManualClock
+from firmware.hal.mock.clock import ManualClock
 from firmware.learning.rlpower import RLPower
 from firmware.runtime.checkpoint import load_checkpoint, save_checkpoint
 from firmware.runtime.core import RobotCore

@@ -11,7 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from firmware.hal.manual_clock import ManualClock
+from firmware.hal.mock.clock import ManualClock
 from firmware.runtime.heartbeat import (
     FORMAT,
     RUNNING,

@@ -10,8 +10,8 @@ import pytest
 
 from firmware.hal import mpu6050 as mpu
 from firmware.hal import pca9685 as pca
-from firmware.hal.mock_chips import MockPCA9685, MockPCF8591
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockPCA9685, MockPCF8591
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.pins import PCA9685_ADDRESS
 from genome.formats import read_zoo
 from sim.physics import PhysicsSettings

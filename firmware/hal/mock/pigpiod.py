@@ -8,7 +8,7 @@ the last four. Servo, mode and level commands are emulated (with pigpiod's range
 every servo pulse change is appended to a CSV log `time_s,gpio,pulse_us` (time.monotonic,
 which is the same clock in every process), flushed per line.
 
-Run: `python -m firmware.hal.mock_pigpiod --port 0 --port-file PORT --log pulses.csv`.
+Run: `python -m firmware.hal.mock.pigpiod --port 0 --port-file PORT --log pulses.csv`.
 """
 
 from __future__ import annotations
@@ -193,7 +193,7 @@ class MockPigpiod:
 
 def main(argv: list[str] | None = None) -> int:
     """Run a fake pigpiod in the foreground until SIGTERM / Ctrl-C."""
-    parser = argparse.ArgumentParser(prog="python -m firmware.hal.mock_pigpiod")
+    parser = argparse.ArgumentParser(prog="python -m firmware.hal.mock.pigpiod")
     parser.add_argument("--port", type=int, default=8888, help="TCP port (0: any free one)")
     parser.add_argument("--port-file", type=Path, help="write the port number here once ready")
     parser.add_argument("--log", type=Path, help="append every pulse change to this CSV")
