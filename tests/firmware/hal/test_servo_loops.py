@@ -12,7 +12,7 @@ from firmware.hal.mock.clock import ManualClock
 from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.servo_calibration import CalibrationTable
 from firmware.hal.servos import ServoBank
-from tests.firmware.test_hal_fast_paths import Recorder, random_calibrations
+from tests.firmware.hal.test_fast_paths import Recorder, random_calibrations
 
 DT = 0.02
 
