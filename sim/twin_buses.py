@@ -1,11 +1,10 @@
-"""The twin's buses: a fake `pigpio.pi` and a fake `SMBus` whose chips are fed by physics.
+"""The twin's buses: the firmware's MockPi and MockSMBus, without logs, over chips fed by physics.
 
-The firmware's drivers talk to these exactly as to the real buses. The I2C chips are the
-firmware's own register-level emulations (firmware.hal.mock.chips: PCA9685, MPU-6050,
-BH1750, PCF8591), so register semantics live in one place; here they are fed from the
-physics each tick (`TwinChips.sense`) and read back for the servo pulses
-(`TwinChips.servo_pulses`). Unlike the firmware's MockSMBus and MockPi these keep no
-transaction logs (a long run would grow without bound) and inject no faults.
+The I2C chips are the firmware's own register-level emulations (firmware.hal.mock.chips:
+PCA9685, MPU-6050, BH1750, PCF8591), so register semantics live in one place; here they are
+fed from the physics each tick (`TwinChips.sense`) and read back for the servo pulses
+(`TwinChips.servo_targets`). The buses keep no transaction logs (a long run would grow them
+without bound) and no fault is injected.
 
 MPU-6050: the accelerometer reads the specific force at the core's centre, a - g, where a is
 the finite difference of the centre's velocity over the last control tick (so at rest it
@@ -25,73 +24,16 @@ from numpy.typing import NDArray
 from firmware.config import RobotConfig
 from firmware.hal import mpu6050 as mpu
 from firmware.hal import pca9685 as pca
-from firmware.hal.buses import PIGPIO_OUTPUT
-from firmware.hal.i2c_retry import EREMOTEIO
 from firmware.hal.light import PCF8591_AUTO_INCREMENT, PCF8591_CHANNEL_MASK
 from firmware.hal.mock.chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock.smbus import EmulatedChip
-from firmware.hal.pins import PCA9685_ADDRESS, RgbPins
-from firmware.hal.status_led import COLOURS
+from firmware.hal.mock.pi import MockPi
+from firmware.hal.mock.smbus import EmulatedChip, MockSMBus
+from firmware.hal.pins import PCA9685_ADDRESS
 
 FloatArray = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 _SAMPLE_WORDS = struct.Struct(">7h")  # the MPU-6050's seven signed big-endian words
-PULSE_RANGE_US = (500, 2500)
 PCF8591_REFERENCE_V = 3.3
-
-
-class TwinPi:
-    """A `pigpio.pi` stand-in: servo pulse widths and GPIO levels, nothing recorded."""
-
-    def __init__(self) -> None:
-        self.connected = True
-        self.levels: dict[int, int] = {}
-        self.modes: dict[int, int] = {}
-        self._servo: dict[int, int] = {}
-
-    def set_mode(self, gpio: int, mode: int) -> int:
-        """Set a GPIO's mode."""
-        self.modes[gpio] = mode
-        return 0
-
-    def write(self, gpio: int, level: int) -> int:
-        """Drive a GPIO (its servo pulses stop, as with pigpio)."""
-        self.modes[gpio] = PIGPIO_OUTPUT
-        self._servo.pop(gpio, None)
-        self.levels[gpio] = level
-        return 0
-
-    def set_servo_pulsewidth(self, user_gpio: int, pulsewidth: int) -> int:
-        """Start (500..2500 us) or stop (0) pulses; other widths are pigpio errors."""
-        width = int(pulsewidth)
-        if width != 0 and not PULSE_RANGE_US[0] <= width <= PULSE_RANGE_US[1]:
-            raise ValueError(f"twin pigpio: pulsewidth {width} not 0 or 500-2500")
-        if width == 0:
-            self._servo.pop(user_gpio, None)
-        else:
-            self._servo[user_gpio] = width
-        return 0
-
-    def get_servo_pulsewidth(self, user_gpio: int) -> int:
-        """The pulse width a GPIO sends (pigpio raises when it sends none)."""
-        if user_gpio not in self._servo:
-            raise ValueError(f"twin pigpio: GPIO {user_gpio} is not in use for servo pulses")
-        return self._servo[user_gpio]
-
-    def stop(self) -> None:
-        """Disconnect."""
-        self.connected = False
-
-    def pulse_us(self, gpio: int) -> int:
-        """The pulse width on a GPIO now (0 = none)."""
-        return self._servo.get(gpio, 0)
-
-    def led_colour(self, pins: RgbPins) -> str:
-        """The colour name the status LED shows."""
-        lit = tuple(
-            bool(self.levels.get(g, int(pins.active_low))) != pins.active_low for g in pins.gpios
-        )
-        return next((name for name, rgb in COLOURS.items() if rgb == lit), "off")
 
 
 class TwinMPU6050(MockMPU6050):
@@ -214,81 +156,22 @@ class TwinPCA9685(MockPCA9685):
             self.changed.update(range(offset // 4, (end + 3) // 4))
 
 
-class TwinSMBus:
-    """An `smbus2.SMBus` stand-in over emulated chips; absent addresses NACK (errno 121).
+class TwinPi(MockPi):
+    """The firmware's MockPi keeping no records (a long run would grow them without bound)."""
 
-    Chips whose emulation never looks at the time (the twin's MPU-6050 and PCF8591) are not
-    given it, and the PCA9685's LEDn block writes read it only if they fall back to the
-    register-by-register path: the clock is called only where the time matters.
+    def __init__(self) -> None:
+        super().__init__(log=False)
+
+
+class TwinSMBus(MockSMBus):
+    """The firmware's MockSMBus over the twin's chips, keeping no transaction log.
+
+    The twin's MPU-6050 and PCA9685 answer the per-tick block transfers in one call
+    (`read_block`, `write_block`: MockSMBus's fast path for such chips).
     """
 
     def __init__(self, chips: Sequence[EmulatedChip], clock: Callable[[], float]) -> None:
-        self.chips = {chip.address: chip for chip in chips}
-        self._timed = {
-            address: not isinstance(chip, TwinMPU6050 | TwinPCF8591)
-            for address, chip in self.chips.items()
-        }
-        # The per-tick block transfers' shortcuts, by address.
-        self._block_readers = {
-            address: chip.read_block
-            for address, chip in self.chips.items()
-            if isinstance(chip, TwinMPU6050)
-        }
-        self._block_writers = {
-            address: chip.write_block
-            for address, chip in self.chips.items()
-            if isinstance(chip, TwinPCA9685)
-        }
-        self._clock = clock
-
-    def _chip(self, address: int) -> EmulatedChip:
-        chip = self.chips.get(address)
-        if chip is None:
-            raise OSError(EREMOTEIO, "Remote I/O error")
-        return chip
-
-    def _now(self, address: int) -> float:
-        return self._clock() if self._timed[address] else 0.0
-
-    def read_byte(self, i2c_addr: int) -> int:
-        """A plain one-byte read."""
-        return self._chip(i2c_addr).i2c_read(1, self._now(i2c_addr))[0]
-
-    def write_byte(self, i2c_addr: int, value: int) -> None:
-        """A plain one-byte write."""
-        self._chip(i2c_addr).i2c_write([value], self._now(i2c_addr))
-
-    def read_byte_data(self, i2c_addr: int, register: int) -> int:
-        """Register byte out, one byte in."""
-        chip = self._chip(i2c_addr)
-        now = self._now(i2c_addr)
-        chip.i2c_write([register], now)
-        return chip.i2c_read(1, now)[0]
-
-    def write_byte_data(self, i2c_addr: int, register: int, value: int) -> None:
-        """Register byte and one value byte out."""
-        self._chip(i2c_addr).i2c_write([register, value], self._now(i2c_addr))
-
-    def read_i2c_block_data(self, i2c_addr: int, register: int, length: int) -> list[int]:
-        """Register byte out, `length` bytes in."""
-        reader = self._block_readers.get(i2c_addr)
-        if reader is not None:
-            return reader(register, length)
-        chip = self._chip(i2c_addr)
-        now = self._now(i2c_addr)
-        chip.i2c_write([register], now)
-        return chip.i2c_read(length, now)
-
-    def write_i2c_block_data(self, i2c_addr: int, register: int, data: Sequence[int]) -> None:
-        """Register byte and data out."""
-        writer = self._block_writers.get(i2c_addr)
-        if writer is not None:
-            writer(register, data, self._clock)
-        else:
-            self._chip(i2c_addr).i2c_write([register, *data], self._now(i2c_addr))
-
-    def close(self) -> None:
-        """Nothing to release."""
+        super().__init__(chips, clock, log=False)
 
 
 class TwinChips:

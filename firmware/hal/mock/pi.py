@@ -1,4 +1,8 @@
-"""A fake `pigpio.pi` that records every servo pulse and GPIO write, with pigpio's checks."""
+"""A fake `pigpio.pi` that records every servo pulse and GPIO write, with pigpio's checks.
+
+With `log=False` nothing is recorded (the twin: a long run would grow the records without
+bound); the pulses and levels a GPIO sends now are kept either way.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from firmware.hal.buses import PIGPIO_OUTPUT
+from firmware.hal.pins import RgbPins
+from firmware.hal.status_led import COLOURS
 
 SERVO_PULSE_RANGE_US = (500, 2500)
 GPIO_COUNT = 54
@@ -39,9 +45,15 @@ class WriteRecord:
 class MockPi:
     """Stands in for `pigpio.pi()`; the clock is injectable so the twin can pass sim time."""
 
-    def __init__(self, clock: Callable[[], float] = time.monotonic, connected: bool = True) -> None:
+    def __init__(
+        self,
+        clock: Callable[[], float] = time.monotonic,
+        connected: bool = True,
+        log: bool = True,
+    ) -> None:
         self.connected = connected
         self._clock = clock
+        self._logging = log
         self.pulses: list[PulseRecord] = []
         self.writes: list[WriteRecord] = []
         self.modes: dict[int, int] = {}
@@ -72,7 +84,8 @@ class MockPi:
         self.modes[gpio] = PIGPIO_OUTPUT
         self._servo.pop(gpio, None)
         self.levels[gpio] = level
-        self.writes.append(WriteRecord(gpio, level, self._clock()))
+        if self._logging:
+            self.writes.append(WriteRecord(gpio, level, self._clock()))
         return 0
 
     def set_servo_pulsewidth(self, user_gpio: int, pulsewidth: int) -> int:
@@ -89,7 +102,8 @@ class MockPi:
             self._servo.pop(user_gpio, None)
         else:
             self._servo[user_gpio] = width
-        self.pulses.append(PulseRecord(user_gpio, width, self._clock()))
+        if self._logging:
+            self.pulses.append(PulseRecord(user_gpio, width, self._clock()))
         return 0
 
     def get_servo_pulsewidth(self, user_gpio: int) -> int:
@@ -106,6 +120,13 @@ class MockPi:
     def pulse_us(self, gpio: int) -> int:
         """The pulse width a GPIO sends now (0 when none): what the servo sees."""
         return self._servo.get(gpio, 0)
+
+    def led_colour(self, pins: RgbPins) -> str:
+        """The colour name a status LED on these pins shows now ("off" for none)."""
+        lit = tuple(
+            bool(self.levels.get(g, int(pins.active_low))) != pins.active_low for g in pins.gpios
+        )
+        return next((name for name, rgb in COLOURS.items() if rgb == lit), "off")
 
     def pulses_on(self, gpio: int) -> list[PulseRecord]:
         """Every recorded pulse command on one GPIO, in order."""

@@ -4,6 +4,8 @@ Each SMBus call is one I2C transaction, split into what the chip sees: a write o
 (the register byte first, for register calls) and/or a read of n bytes. Addresses with no
 chip NACK (OSError 121) like on a real bus. Faults: NACKs for the next n transactions or
 with a probability, and a stuck bus (OSError 110 on every transaction until cleared).
+With `log=False` no transaction is recorded (the twin: a long run would grow the log without
+bound); a chip with `read_block` / `write_block` answers a register block transfer in one call.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -38,6 +40,24 @@ class EmulatedChip(Protocol):
         ...
 
 
+@runtime_checkable
+class BlockReader(Protocol):
+    """A chip that answers a register write then a block read in one call (a fast path)."""
+
+    def read_block(self, register: int, length: int) -> list[int]:
+        """What i2c_write([register]) then i2c_read(length) would give."""
+        ...
+
+
+@runtime_checkable
+class BlockWriter(Protocol):
+    """A chip that takes a register byte and data in one call (a fast path)."""
+
+    def write_block(self, register: int, data: Sequence[int], clock: Callable[[], float]) -> None:
+        """What i2c_write([register, *data], clock()) would do; clock() only if it matters."""
+        ...
+
+
 @dataclass(frozen=True)
 class Transaction:
     """One SMBus call that reached a chip: its name, address, register, bytes and time."""
@@ -57,11 +77,17 @@ class MockSMBus:
         chips: Sequence[EmulatedChip] = (),
         clock: Callable[[], float] = time.monotonic,
         rng: np.random.Generator | int | None = 0,
+        log: bool = True,
     ) -> None:
         self._clock = clock
         self._rng = np.random.default_rng(rng)
         self.chips: dict[int, EmulatedChip] = {}
+        self._block_readers: dict[int, Callable[[int, int], list[int]]] = {}
+        self._block_writers: dict[
+            int, Callable[[int, Sequence[int], Callable[[], float]], None]
+        ] = {}
         self.log: list[Transaction] = []
+        self._logging = log
         self.closed = False
         self.stuck = False
         self._nack_next: dict[int | None, int] = {}
@@ -74,10 +100,16 @@ class MockSMBus:
         if chip.address in self.chips:
             raise ValueError(f"MockSMBus: address 0x{chip.address:02x} is already taken")
         self.chips[chip.address] = chip
+        if isinstance(chip, BlockReader):
+            self._block_readers[chip.address] = chip.read_block
+        if isinstance(chip, BlockWriter):
+            self._block_writers[chip.address] = chip.write_block
 
     def detach(self, address: int) -> None:
         """Take a chip off the bus (it then NACKs)."""
         del self.chips[address]
+        self._block_readers.pop(address, None)
+        self._block_writers.pop(address, None)
 
     # Fault injection.
 
@@ -128,7 +160,8 @@ class MockSMBus:
         return chip
 
     def _record(self, op: str, address: int, register: int | None, data: Sequence[int]) -> None:
-        self.log.append(Transaction(op, address, register, tuple(data), self._clock()))
+        if self._logging:
+            self.log.append(Transaction(op, address, register, tuple(data), self._clock()))
 
     @staticmethod
     def _check_bytes(values: Sequence[int]) -> None:
@@ -180,8 +213,12 @@ class MockSMBus:
         self._check_bytes([register])
         self._check_length(length)
         chip = self._begin(i2c_addr)
-        chip.i2c_write([register], self._clock())
-        data = chip.i2c_read(length, self._clock())
+        reader = self._block_readers.get(i2c_addr)
+        if reader is not None:
+            data = reader(register, length)
+        else:
+            chip.i2c_write([register], self._clock())
+            data = chip.i2c_read(length, self._clock())
         self._record("read_i2c_block_data", i2c_addr, register, data)
         return data
 
@@ -190,7 +227,11 @@ class MockSMBus:
         self._check_bytes([register, *data])
         self._check_length(len(data))
         chip = self._begin(i2c_addr)
-        chip.i2c_write([register, *data], self._clock())
+        writer = self._block_writers.get(i2c_addr)
+        if writer is not None:
+            writer(register, data, self._clock)
+        else:
+            chip.i2c_write([register, *data], self._clock())
         self._record("write_i2c_block_data", i2c_addr, register, data)
 
     def close(self) -> None:

@@ -104,6 +104,19 @@ def test_transactions_are_logged_with_clock_time() -> None:
     )
 
 
+def test_without_a_log_the_mocks_record_nothing_and_answer_the_same() -> None:
+    logged, quiet = MockSMBus([MockPCA9685()]), MockSMBus([MockPCA9685()], log=False)
+    for bus in (logged, quiet):
+        bus.write_i2c_block_data(0x40, 0x06, [1, 2, 3, 4])
+    assert len(logged.log) == 1 and quiet.log == []
+    assert quiet.read_i2c_block_data(0x40, 0x06, 4) == logged.read_i2c_block_data(0x40, 0x06, 4)
+    pi = MockPi(log=False)
+    pi.set_servo_pulsewidth(17, 1500)
+    pi.write(4, 1)
+    assert pi.pulses == [] and pi.writes == []
+    assert pi.pulse_us(17) == 1500 and pi.levels[4] == 1
+
+
 def test_mock_pi_checks_like_pigpio_and_records() -> None:
     clock = ManualClock()
     pi = MockPi(clock=clock)
