@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 import subprocess
 import sys
 import zlib
@@ -168,28 +169,48 @@ def test_bad_inputs_give_messages_not_tracebacks(
     assert "Traceback" not in missing.stderr + malformed.stderr + bad_cal.stderr
 
 
+def _streams(pdf: bytes) -> list[tuple[bytes, bytes]]:
+    """Each stream object's dictionary and its data (inflated where it is Flate)."""
+    found = []
+    for match in re.finditer(rb"\d+ 0 obj(.*?)\bstream\r?\n", pdf, re.DOTALL):
+        head = match.group(1)
+        length = re.search(rb"/Length (\d+)", head)
+        assert length is not None
+        data = pdf[match.end() : match.end() + int(length[1])]
+        found.append((head, zlib.decompress(data) if b"/FlateDecode" in head else data))
+    return found
+
+
 def test_board_command_writes_png_and_a_true_size_pdf(tmp_path: Path) -> None:
     done = arena("calibrate", "board", "--out", str(tmp_path / "board"), "--dpi", "100")
     assert done.returncode == 0, done.stderr
     png = cv2.imread(str(tmp_path / "board.png"), cv2.IMREAD_GRAYSCALE)
     assert png is not None and png.shape[1] / png.shape[0] == pytest.approx(7 / 5, rel=0.01)
     pdf = (tmp_path / "board.pdf").read_bytes()
-    assert pdf.startswith(b"%PDF-1.4") and pdf.rstrip().endswith(b"%%EOF")
-    # The cross-reference offsets point at the objects.
-    xref = int(pdf.rsplit(b"startxref", 1)[1].split()[0])
-    entries = pdf[xref:].split(b"\n")[3:9]
-    for number, entry in enumerate(entries, start=1):
-        offset = int(entry.split()[0])
-        assert pdf[offset:].startswith(f"{number} 0 obj".encode())
-    # The image is the board, placed at 245 x 175 mm (points).
-    rest = pdf.split(b"/Subtype /Image", 1)[1]
-    length = int(rest.split(b"/Length ", 1)[1].split(b" ")[0])
-    stream = rest.split(b"stream\n", 1)[1][:length]
-    pixels = np.frombuffer(zlib.decompress(stream), np.uint8).reshape(png.shape)
-    assert np.array_equal(pixels, png)
-    width_pt = 0.245 / 0.0254 * 72
-    assert f"{width_pt:.4f} 0 0".encode() in pdf
-    assert BoardSpec().describe().encode() in pdf
+    assert pdf.startswith(b"%PDF-1.") and pdf.rstrip().endswith(b"%%EOF")
+    points = 72 / 0.0254  # per metre
+    # An A4 landscape page.
+    box = re.search(rb"/MediaBox \[0 0 ([\d.]+) ([\d.]+)\]", pdf)
+    assert box is not None
+    assert (float(box.group(1)), float(box.group(2))) == pytest.approx(
+        (0.297 * points, 0.210 * points), abs=0.01
+    )
+    streams = _streams(pdf)
+    # The image is the board's pixels, one byte a pixel (rows behind a PNG "None" filter byte).
+    (image,) = [data for head, data in streams if b"/Subtype /Image" in head]
+    rows = np.frombuffer(image, np.uint8).reshape(png.shape[0], -1)
+    if rows.shape[1] == png.shape[1] + 1:
+        assert not rows[:, 0].any()
+        rows = rows[:, 1:]
+    assert np.array_equal(rows, png)
+    # Placed at 245 x 175 mm (to 0.01 pt), centred, with the board's description under it.
+    content = b"".join(data for head, data in streams if b"/Subtype" not in head)
+    place = re.search(rb"([\d.]+) 0 0 ([\d.]+) ([\d.]+) ([\d.]+) cm /I", content)
+    assert place is not None
+    w, h, x, y = (float(v) for v in place.groups())
+    assert (w, h) == pytest.approx((0.245 * points, 0.175 * points), abs=0.01)
+    assert (x, y) == pytest.approx((0.026 * points, 0.0175 * points), abs=0.01)
+    assert BoardSpec().describe().encode() in content
 
 
 def test_calibrate_camera_command(tmp_path: Path) -> None:
