@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from arena.server import commands as server_commands
+from arena import server_commands
 from arena.vision import commands as vision_commands
 from arena.vision import synthetic_command
 

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 
+from arena.runner import ArenaServer
 from arena.server.config import RobotConfig, ServerConfig
-from arena.server.runner import ArenaServer
 from firmware.credentials import RobotKey, issue_certificate, sign_request
 from firmware.mating.agent import run_round
 from firmware.mating.handshake import Handshake, HandshakeTiming, Outcome

@@ -29,8 +29,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from arena.runner import ArenaServer
 from arena.server.config import RobotConfig, ServerConfig
-from arena.server.runner import ArenaServer
 from firmware.config import (
     MatingConfig,
     PathsConfig,

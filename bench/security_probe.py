@@ -35,9 +35,9 @@ from typing import Any
 
 from mating_flood_bench import run as flood_run  # bench/ is sys.path[0] when run
 
-from arena.server.app import MAX_BODY_BYTES
+from arena.app import MAX_BODY_BYTES
+from arena.runner import ArenaServer
 from arena.server.config import RobotConfig, ServerConfig
-from arena.server.runner import ArenaServer
 from firmware.credentials import RobotKey, sign_request
 from firmware.mating.offers import OFFERS_PATH, Offer
 from genome.formats import read_genome

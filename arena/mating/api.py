@@ -10,7 +10,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from flask import Blueprint, Response, jsonify, request, send_file
+from flask import Blueprint, Response, current_app, jsonify, request, send_file
 
 from arena.mating.service import MatingService, OfferRefusedError
 from arena.mating.store import OfferRow, OffspringRow
@@ -23,13 +23,15 @@ MARKER_IDS = range(50)  # DICT_4X4_50, the arena's default marker dictionary
 PACKS_DIR = "build-packs"
 MAX_SQLITE_INTEGER = 2**63 - 1
 
+MATING_EXTENSION = "arena.mating"  # app.extensions' key of the app's MatingService (or None)
+
 mating = Blueprint("mating", __name__, url_prefix="/api")
 _pack_lock = threading.Lock()
 
 
 def mating_service() -> MatingService:
     """The mating server of the running app."""
-    found = service().mating
+    found: MatingService | None = current_app.extensions.get(MATING_EXTENSION)
     if found is None:
         raise ApiError(409, "the mating server is not running on this arena")
     return found

@@ -5,8 +5,8 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
+from typing import Protocol
 
-from arena.mating.service import MatingService
 from arena.server.auth import Keys, RequestVerifier, load_or_create_admin_key
 from arena.server.authority import ArenaAuthority
 from arena.server.config import ServerConfig
@@ -15,6 +15,14 @@ from arena.server.tracker import Flusher, Tracker, UnknownRobotError, wall_clock
 
 log = logging.getLogger(__name__)
 FERTILE_STATES = ("fertile", "mating")
+
+
+class Closeable(Protocol):
+    """A part opened on the arena's data folder that closes with the service."""
+
+    def close(self) -> None:
+        """Write what is pending and let go of the files."""
+        ...
 
 
 class ArenaService:
@@ -37,9 +45,7 @@ class ArenaService:
             self.tracker.register(robot.marker, robot.name, robot.public_key)
         self._flusher = Flusher(self.tracker, config.flush_interval_s)
         self._flusher.start()
-        self.mating: MatingService | None = MatingService(
-            config.data_dir, eligibility=self.mating_eligibility
-        )
+        self._parts: list[Closeable] = []
         self._closed = False
         if self.robots_open:
             log.warning(
@@ -65,12 +71,16 @@ class ArenaService:
             return 425, f"robot {marker} has not reported fertility (its last state: {state})"
         return None
 
+    def close_with(self, part: Closeable) -> None:
+        """Close `part` (the mating server) with this service, before the store."""
+        self._parts.append(part)
+
     def close(self) -> None:
         """Write everything to the store and close it (idempotent)."""
         if self._closed:
             return
         self._closed = True
         self._flusher.stop()
-        if self.mating is not None:
-            self.mating.close()
+        for part in self._parts:
+            part.close()
         self.store.close()

@@ -14,8 +14,8 @@ import pytest
 from flask import Flask
 from flask.testing import FlaskClient
 
+from arena.app import create_app, mating_of, service_of
 from arena.mating.service import pair_seed
-from arena.server.app import create_app, service_of
 from firmware.credentials import RobotKey, sign_request
 from genome.formats.canonical_json import parse_json
 from genome.validation import is_valid
@@ -218,7 +218,7 @@ def test_offspring_lookup_and_build_pack(client: FlaskClient) -> None:
     assert child is not None
     genome = client.get(f"/api/offspring/{child}/genome.json")
     assert genome.status_code == 200 and genome.mimetype == "application/json"
-    stored = service_of(client.application).mating
+    stored = mating_of(client.application)
     assert stored is not None
     found = stored.child(child)
     assert found is not None and genome.get_data(as_text=True) == found[0].genome

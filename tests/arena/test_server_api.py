@@ -14,7 +14,7 @@ import pytest
 from flask import Flask
 from flask.testing import FlaskClient
 
-from arena.server.app import create_app, service_of
+from arena.app import create_app, service_of
 from arena.server.config import ArenaGeometry
 from arena.server.store import DATABASE_NAME, MIGRATIONS
 from firmware.credentials import RobotKey, sign_request

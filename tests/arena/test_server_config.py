@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from arena.runner import ArenaServer, ServeError
 from arena.server.config import ConfigError, ServerConfig, parse_config
-from arena.server.runner import ArenaServer, ServeError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -92,7 +92,7 @@ def test_robots_arena_and_docs_agree_on_one_port() -> None:
 
 def test_serve_takes_the_time_source_from_the_command_line(tmp_path: Path) -> None:
     from arena.cli import build_parser
-    from arena.server.commands import _config
+    from arena.server_commands import _config
 
     config = tmp_path / "arena.toml"
     config.write_text('[tracking]\ntime_source = "wall"\n')

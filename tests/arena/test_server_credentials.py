@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from arena.server.app import create_app, service_of
+from arena.app import create_app, service_of
 from arena.server.config import ConfigError, ServerConfig, load_config, parse_config
 from arena.server.store import DATABASE_NAME, MIGRATIONS
 from firmware.credentials import Certificate, RobotKey, load_key_file

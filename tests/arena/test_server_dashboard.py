@@ -14,8 +14,9 @@ from typing import Any
 
 import pytest
 
+from arena.mating.api import MATING_EXTENSION
+from arena.runner import ArenaServer
 from arena.server.config import ArenaGeometry
-from arena.server.runner import ArenaServer
 from tests.arena.cdp_pipe import CHROMIUM, Browser
 from tests.arena.mating_helpers import Signed, genome_json, mating_config, offer, signed
 from tests.arena.server_fixtures import ADMIN, ROBOT3, TRACKER, AsRobot, fertile, fix
@@ -339,9 +340,9 @@ def test_without_a_mating_server_the_controls_say_so(
     make_server: ServerFactory, browser: Browser
 ) -> None:
     server = make_server()
-    assert server.service.mating is not None
-    server.service.mating.close()
-    server.service.mating = None  # an arena without the mating server answers 409
+    assert server.mating is not None
+    server.mating.close()
+    server.app.extensions[MATING_EXTENSION] = None  # no mating server: 409
     with pytest.raises(urllib.error.HTTPError):
         get(server, "/api/offspring")
     browser.open(f"http://127.0.0.1:{server.port}/")

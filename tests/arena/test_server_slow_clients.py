@@ -8,8 +8,8 @@ import socket
 import urllib.request
 from pathlib import Path
 
-from arena.server.app import MAX_BODY_BYTES
-from arena.server.runner import ArenaServer
+from arena.app import MAX_BODY_BYTES
+from arena.runner import ArenaServer
 from tests.arena.server_fixtures import keyed_config
 from tests.waiting import SAFETY_TIMEOUT_S
 

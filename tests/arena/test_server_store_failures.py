@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from arena.server.app import create_app, service_of
+from arena.app import create_app, service_of
 from arena.server.config import ServerConfig
 from arena.server.store import RobotRow, Store
 from arena.server.tracker import Tracker

@@ -6,7 +6,7 @@ import json
 import urllib.request
 from pathlib import Path
 
-from arena.server.runner import ArenaServer
+from arena.runner import ArenaServer
 from arena.vision.pose_filter import Fix
 from firmware.credentials import RobotKey
 from firmware.tracking import TrackingClient

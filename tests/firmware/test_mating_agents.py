@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arena.server.runner import ArenaServer
+from arena.runner import ArenaServer
 from firmware.config import MatingConfig, RobotConfig, TrackingConfig, config_for_body
 from firmware.credentials import RobotKey
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot
@@ -162,7 +162,7 @@ def test_an_upload_before_the_fertility_report_is_retried(tmp_path: Path) -> Non
     # The firmware reports "fertile" through its tracking worker and uploads through the
     # mating agent: the offer can come first. The arena answers 425 and the robot retries.
     server = ArenaServer(mating_config(tmp_path / "arena"))
-    mating = server.service.mating
+    mating = server.mating
     assert mating is not None and mating.eligibility is not None
     judge = mating.eligibility
     refused = threading.Event()

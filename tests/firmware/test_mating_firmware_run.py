@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from arena.runner import ArenaServer
 from arena.server.config import RobotConfig
-from arena.server.runner import ArenaServer
 from firmware.config import MatingConfig, PathsConfig, TrackingConfig, config_for_body, write_config
 from firmware.credentials import generate_key_file
 from genome.formats import read_genome, write_genome
@@ -81,8 +81,8 @@ def test_two_firmware_processes_mate_through_the_arena(tmp_path: Path) -> None:
             assert states[-1] == "cooldown" and "fertile" in states
         pairs = {e["pair"] for log in logs for e in events(log) if e["event"] == "mating_uploaded"}
         assert len(pairs) == 1
-        assert server.service.mating is not None
-        result = server.service.mating.store.mating(pairs.pop())
+        assert server.mating is not None
+        result = server.mating.store.mating(pairs.pop())
         assert result is not None and (result.parent_a, result.parent_b) == (3, 5)
     finally:
         for process in processes:

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from arena.app import create_app, service_of
 from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
-from arena.server.app import create_app, service_of
 from arena.server.config import ServerConfig, parse_config
 from sim.life import FERTILE_RADIUS_M, FERTILE_THRESHOLD, MATING_AREA_STARTS, life_light
 from sim.world import ARENA_LEDS

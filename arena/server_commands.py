@@ -100,7 +100,7 @@ def run_serve(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    from arena.server.runner import ArenaServer, ServeError
+    from arena.runner import ArenaServer, ServeError
 
     try:
         server = ArenaServer(config)

@@ -9,7 +9,8 @@ from typing import Any
 import waitress
 from waitress import wasyncore
 
-from arena.server.app import MAX_BODY_BYTES, create_app
+from arena.app import MAX_BODY_BYTES, create_app, mating_of
+from arena.mating.service import MatingService
 from arena.server.config import ServerConfig
 from arena.server.legacy_tcp import LegacyProtocol, LegacyTcpServer
 from arena.server.service import ArenaService
@@ -42,11 +43,12 @@ class ArenaServer:
     def __init__(self, config: ServerConfig) -> None:
         """Open the store, bind HTTP and legacy TCP, start the camera if one is configured."""
         self.service = ArenaService(config)
+        self.app = create_app(config, self.service)  # opens the mating server
+        self.mating: MatingService | None = mating_of(self.app)
         self.legacy: LegacyTcpServer | None = None
         self.camera: SourcePump | None = None
         part = f"{config.host}:{config.port} (HTTP)"
         try:
-            self.app = create_app(config, self.service)
             self.http: Any = waitress.create_server(
                 self.app, host=config.host, port=config.port, threads=config.threads, **HTTP_LIMITS
             )
