@@ -27,9 +27,9 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from arena.fix import Fix
 from arena.server.authority import ArenaAuthority
 from arena.server.config import DEFAULT_CERTIFICATE_HOURS
+from arena.vision.pose_filter import Fix
 
 KEY_HEADER = "X-Arena-Key"
 # Safety nets on a busy machine, not decisions: a run only fails on them when the server is

@@ -24,10 +24,10 @@ import math
 import cv2
 import numpy as np
 
-from arena.fix import Fix
 from arena.floor_plan import ARENA_SIZE_M
 from arena.vision.calibration import Calibration, ReferenceMarker
 from arena.vision.floor_calibration import calibrate_floor
+from arena.vision.pose_filter import Fix
 from arena.vision.sources import Frame
 from arena.vision.tracker import Tracker
 from sim.life.arena import ArenaClient

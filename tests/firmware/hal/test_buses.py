@@ -13,10 +13,10 @@ from firmware.hal.buses import (
     open_smbus,
 )
 from firmware.hal.i2c_retry import EREMOTEIO, ETIMEDOUT
-from firmware.hal.manual_clock import ManualClock
-from firmware.hal.mock_chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
-from firmware.hal.mock_pigpio import MockPi, MockPigpioError
-from firmware.hal.mock_smbus import MockSMBus
+from firmware.hal.mock.chips import MockBH1750, MockMPU6050, MockPCA9685, MockPCF8591
+from firmware.hal.mock.clock import ManualClock
+from firmware.hal.mock.pi import MockPi, MockPigpioError
+from firmware.hal.mock.smbus import MockSMBus
 from firmware.hal.pins import PinMap, RgbPins, pin_problems
 
 
@@ -102,6 +102,19 @@ def test_transactions_are_logged_with_clock_time() -> None:
         (0x31,),
         3.0,
     )
+
+
+def test_without_a_log_the_mocks_record_nothing_and_answer_the_same() -> None:
+    logged, quiet = MockSMBus([MockPCA9685()]), MockSMBus([MockPCA9685()], log=False)
+    for bus in (logged, quiet):
+        bus.write_i2c_block_data(0x40, 0x06, [1, 2, 3, 4])
+    assert len(logged.log) == 1 and quiet.log == []
+    assert quiet.read_i2c_block_data(0x40, 0x06, 4) == logged.read_i2c_block_data(0x40, 0x06, 4)
+    pi = MockPi(log=False)
+    pi.set_servo_pulsewidth(17, 1500)
+    pi.write(4, 1)
+    assert pi.pulses == [] and pi.writes == []
+    assert pi.pulse_us(17) == 1500 and pi.levels[4] == 1
 
 
 def test_mock_pi_checks_like_pigpio_and_records() -> None:
