@@ -9,7 +9,8 @@ from firmware.learning.fitness import (
     rlpower_reward,
     speed_m_s,
 )
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from firmware.learning.rlpower import RLPower, RLPowerConfig
 from firmware.learning.seeding import seed_from_parents, seed_learner
 

@@ -9,7 +9,8 @@ import numpy as np
 
 from firmware.brains.cppn import CPPN, CPPNConnection, CPPNNode, GeneSet
 from firmware.brains.json_fields import as_list, field, require_kind, require_object
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings, Inheritance
+from firmware.learning.hyperneat import HyperNEAT, Inheritance
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 
 Scheme = Literal["5+5", "3+3+4"]
 # scheme -> (from parent A, from parent B, new random CPPNs)

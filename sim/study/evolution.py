@@ -51,7 +51,8 @@ from typing import Any
 import numpy as np
 
 from firmware.brains.cppn import CPPN
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings, Inheritance
+from firmware.learning.hyperneat import HyperNEAT, Inheritance
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from firmware.learning.seeding import SCHEMES, Scheme, parental_retention, seed_learner
 from genome.body import Body
 from genome.formats import format_genome, parse_text

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from firmware.brains.cppn import CPPN
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 
 POINTS = np.random.default_rng(0).uniform(-2.0, 2.0, (40, 6))
 TARGET = 0.5 * np.sin(POINTS[:, 0])

@@ -8,7 +8,8 @@ from dataclasses import replace
 import pytest
 
 from firmware.brains.cppn import CPPN
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from sim.study.evolution import (
     EvolutionRun,
     EvolutionSettings,

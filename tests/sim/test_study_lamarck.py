@@ -222,7 +222,8 @@ def test_the_scale_servo_and_spline_period_reach_every_task(tmp_path: Path) -> N
 
 def test_spline_learners_play_the_given_period() -> None:
     from firmware.brains.cppn import CPPN
-    from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+    from firmware.learning.hyperneat import HyperNEAT
+    from firmware.learning.hyperneat_settings import HyperNEATSettings
     from genome.formats import read_genome
     from sim.study.lamarck.learners import make_learner, spline_from_cppn
 

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from firmware.learning.hyperneat import HyperNEATSettings
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from sim.study.config import ScaleTable, StudyConfigError
 from sim.study.params import JsonParams
 

@@ -33,7 +33,8 @@ from firmware.brains.gait_period import DEFAULT_PERIOD_S
 from firmware.brains.spline import SplineBrain, SplinePolicy, resample_all
 from firmware.learning.base import Learner
 from firmware.learning.es import MuPlusOneES, SplineEncoding
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from genome.body import Body
 from genome.geometry import hinge_coordinates
 from sim.study.cpg_trials import TrialSettings, run_trial, speed_fitness

@@ -32,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from firmware.brains.cppn import CPPN, GeneSet
-from firmware.learning.hyperneat import HyperNEAT, HyperNEATSettings
+from firmware.learning.hyperneat import HyperNEAT
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from firmware.learning.seeding import parental_retention, seed_learner
 from genome.formats import read_genome
 from genome.genome import Genome

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Any, Self
 
 from firmware.brains.gait_period import DEFAULT_PERIOD_S
-from firmware.learning.hyperneat import HyperNEATSettings
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from firmware.learning.seeding import SCHEMES as SEEDING_SCHEMES
 from genome.zoo import names as zoo_names
 from sim.study.config import ScaleTable, StudyConfigError

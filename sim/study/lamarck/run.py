@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from firmware.learning.hyperneat import HyperNEATSettings
+from firmware.learning.hyperneat_settings import HyperNEATSettings
 from genome.formats import read_genome
 from sim.study.config import task_seed
 from sim.study.evolution import evolve
