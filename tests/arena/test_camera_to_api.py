@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 
 from arena.vision.synthetic import FrameRenderer, MarkerPose
-from tests.arena.test_server_serve import Served
+from tests.arena.server.test_serve import Served
 from tests.arena.vision_helpers import floor_calibration
 from tests.waiting import SAFETY_TIMEOUT_S
 

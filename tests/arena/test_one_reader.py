@@ -15,7 +15,7 @@ from arena.server.api.errors import ApiError
 from arena.server.api.validation import integer, number, text
 from arena.server.config import parse_config as parse_arena
 from firmware.config import parse_config as parse_robot
-from tests.firmware.test_config import MINIMAL
+from tests.firmware.config.test_config import MINIMAL
 
 FORM = re.compile(r"^[\w./]+\.toml: [\w.\[\]]+: ")  # FILE: table.key: ...
 

@@ -14,7 +14,7 @@ from firmware.runtime.checkpoint import Checkpoint, load_checkpoint
 from firmware.runtime.core import RobotCore
 from firmware.runtime.learners import make_learner
 from firmware.tracking import TrackingClient, WindowMeasurement
-from tests.firmware.test_runtime import _config
+from tests.firmware.runtime.test_runtime import _config
 from tests.firmware.tracking_server import FakeTracker
 from tests.waiting import SAFETY_TIMEOUT_S, wait_until
 

@@ -15,7 +15,7 @@ from firmware.config import MatingConfig, PathsConfig, TrackingConfig, config_fo
 from firmware.credentials import generate_key_file
 from genome.formats import read_genome, write_genome
 from tests.arena.server_fixtures import keyed_config
-from tests.firmware.test_mating_agents import free_udp_ports
+from tests.firmware.mating.test_agents import free_udp_ports
 from tests.waiting import SAFETY_TIMEOUT_S
 
 RUN = (sys.executable, "-m", "firmware", "run", "--mock")

@@ -12,7 +12,7 @@ import pytest
 from arena.runner import ArenaServer, ServeError
 from arena.server.config import ConfigError, ServerConfig, parse_config
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _documented(doc: str) -> list[str]:

@@ -26,7 +26,7 @@ from firmware.config.fields import (
     document,
     read,
 )
-from tests.firmware.test_config import MINIMAL
+from tests.firmware.config.test_config import MINIMAL
 from tests.firmware.zoo_bodies import spider
 
 

@@ -19,7 +19,7 @@ from firmware.learning.seeding import (
     seed_from_parents,
     seed_learner,
 )
-from tests.firmware.test_hyperneat import objective, run
+from tests.firmware.learning.test_hyperneat import objective, run
 
 
 def _parent(seed: int, evaluations: int = 64) -> HyperNEAT:

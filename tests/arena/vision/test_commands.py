@@ -19,7 +19,7 @@ from arena.vision.board import BoardSpec
 from arena.vision.calibration import load_calibration
 from arena.vision.synthetic import FrameRenderer, SyntheticCamera, random_robot_poses
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 REFERENCES = ["40:0.15,0.15", "41:2.85,0.15", "42:2.85,2.05", "43:0.15,2.05"]
 
 

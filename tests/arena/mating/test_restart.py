@@ -9,7 +9,7 @@ from arena.mating.service import MatingService
 from arena.mating.store import MatingStore, OfferRow
 from firmware.mating.offers import OfferClient
 from tests.arena.mating_helpers import KEYS, PAIR, genome_json, offer
-from tests.arena.test_server_serve import Served
+from tests.arena.server.test_serve import Served
 from tests.waiting import SAFETY_TIMEOUT_S
 
 
