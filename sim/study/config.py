@@ -17,14 +17,24 @@ from typing import Any
 
 import numpy as np
 
+from firmware.config.fields import (
+    ConfigError,
+    Integer,
+    Kind,
+    MismatchError,
+    Number,
+    Strings,
+    Text,
+)
 from sim.world.servo_models import SERVO_MODELS
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 REQUIRED_SCALES = ("ci", "paper")
 
 
-class StudyConfigError(ValueError):
-    """A config file that cannot be used; the message names the file and the key."""
+class StudyConfigError(ConfigError):
+    """A config file that cannot be used; the message names the file and the key (the
+    robot's and the arena's readers' error, in the same form: FILE:table.key: expected...)."""
 
 
 @dataclass(frozen=True)
@@ -49,38 +59,48 @@ class ScaleTable:
             raise StudyConfigError(f"{self.where}.{key}: expected {_names(kind)}, got {value!r}")
         return value
 
+    def value(self, key: str, kind: Kind, default: Any = None) -> Any:
+        """The value of `key` read as one of the shared field kinds (firmware.config.fields),
+        or `default` when absent and not None."""
+        if key not in self.values:
+            if default is None:
+                raise StudyConfigError(f"{self.where}: missing key {key!r}")
+            return default
+        try:
+            return kind.parse(self.values[key])
+        except MismatchError as mismatch:
+            raise StudyConfigError(f"{self.where}.{key}: {mismatch}") from None
+
     def positive(self, key: str, default: float | None = None) -> float:
-        """A number > 0."""
-        value = float(self.get(key, (int, float), default))
-        if not value > 0.0:
-            raise StudyConfigError(f"{self.where}.{key}: must be > 0, got {value}")
-        return value
+        """A finite number > 0."""
+        return float(self.value(key, Number(above=0.0), default))
+
+    def number(self, key: str, default: float | None = None) -> float:
+        """A finite number."""
+        return float(self.value(key, Number(), default))
 
     def count(self, key: str, default: int | None = None, low: int = 1) -> int:
         """An integer >= low."""
-        value = int(self.get(key, int, default))
-        if value < low:
-            raise StudyConfigError(f"{self.where}.{key}: must be >= {low}, got {value}")
-        return value
+        return int(self.value(key, Integer(low=low), default))
 
     def strings(self, key: str, allowed: tuple[str, ...] | None = None) -> tuple[str, ...]:
         """A non-empty list of strings (each one of `allowed` when given)."""
-        items = self.get(key, list)
-        if not items or not all(isinstance(i, str) for i in items):
-            raise StudyConfigError(f"{self.where}.{key}: expected a non-empty list of strings")
+        items: tuple[str, ...] = self.value(key, Strings())
+        if not items:
+            raise StudyConfigError(f"{self.where}.{key}: expected a non-empty array of strings")
         for item in items:
             if allowed is not None and item not in allowed:
                 raise StudyConfigError(
-                    f"{self.where}.{key}: {item!r} is not one of {', '.join(allowed)}"
+                    f"{self.where}.{key}: expected one of {', '.join(allowed)}, got {item!r}"
                 )
-        return tuple(items)
+        return items
 
     def servo(self) -> str:
         """The twin's servo model (`servo`, required: a study says which it ran on)."""
-        name = str(self.get("servo", str))
+        name = str(self.value("servo", Text()))
         if name not in SERVO_MODELS:
             raise StudyConfigError(
-                f"{self.where}.servo: {name!r} is not one of {', '.join(SERVO_MODELS)}"
+                f"{self.where}.servo: expected one of {', '.join(SERVO_MODELS)}, got {name!r}"
             )
         return name
 

@@ -134,8 +134,8 @@ def test_a_run_records_each_generation_and_its_best_controller_replays(tmp_path:
     [
         (("runs = 1", "runs = 1\nrnus = 2"), "unknown key 'rnus'"),
         (('servo = "revolve"\n', ""), r"directed.toml:scales.ci: missing key 'servo'"),
-        (('servo = "revolve"', 'servo = "sg90"'), r"scales.ci.servo: 'sg90' is not one of"),
-        (('"spider9"]\ntargets_deg = [-40', '"snake5"]\ntargets_deg = [-40'), "'snake5' is not"),
+        (('servo = "revolve"', 'servo = "sg90"'), r"ci.servo: expected one of .*, got 'sg90'"),
+        (('"spider9"]\ntargets_deg = [-40', '"snake5"]\ntargets_deg = [-40'), "got 'snake5'"),
         (("[-40, 20]", "[-40, 200]"), r"targets_deg: 200 not in \[-180, 180\]"),
         (("[-40, 20]", "[20, 20]"), "listed twice"),
         (

@@ -205,7 +205,7 @@ def test_bad_config_is_refused_by_name(tmp_path: Path) -> None:
     # The servo is the scale's: a part table cannot name one (it would be ignored).
     with pytest.raises(StudyConfigError, match=r"scales\.ci\.learners\.servo: set on the scale"):
         parse(TINY.replace("growth_every = 2", 'growth_every = 2\nservo = "mg90s"'))
-    with pytest.raises(StudyConfigError, match="gait_period_s: must be > 0"):
+    with pytest.raises(StudyConfigError, match="gait_period_s: expected a finite number > 0"):
         parse(TINY.replace("growth_every = 2", "growth_every = 2\ngait_period_s = 0"))
 
 

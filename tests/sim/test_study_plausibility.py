@@ -73,7 +73,9 @@ def test_shipped_scales_run_on_revolve_and_a_scale_without_servo_is_refused(stud
     where = f"{path.name}:scales.ci"
     with pytest.raises(StudyConfigError, match=f"{where}: missing key 'servo'"):
         parse(ScaleTable(study, "ci", values, where))
-    with pytest.raises(StudyConfigError, match=r"scales\.ci\.servo: 'sg90' is not one of"):
+    with pytest.raises(
+        StudyConfigError, match=r"scales\.ci\.servo: expected one of .*, got 'sg90'"
+    ):
         parse(ScaleTable(study, "ci", {**values, "servo": "sg90"}, where))
 
 

@@ -163,7 +163,7 @@ def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
     with pytest.raises(StudyConfigError, match=r"bad.toml:scales.ci: unknown key 'rnus'"):
         run_study("rlpower", "ci", out=tmp_path / "x", config_file=bad)
     wrong = _config(tmp_path, "w.toml", RLPOWER_TINY.replace('"gecko7"', '"gecko99"'))
-    with pytest.raises(StudyConfigError, match="robots: 'gecko99' is not one of"):
+    with pytest.raises(StudyConfigError, match=r"robots: expected one of .*, got 'gecko99'"):
         run_study("rlpower", "ci", out=tmp_path / "x", config_file=wrong)
     with pytest.raises(StudyConfigError, match="no scale 'huge'"):
         run_study(

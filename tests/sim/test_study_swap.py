@@ -164,7 +164,9 @@ def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
     with pytest.raises(StudyConfigError, match=r"swap.toml:scales.ci: unknown key 'robot'"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
     bad = _config(tmp_path, TINY.replace('groups = ["random", "evolved"]', 'groups = ["odd"]', 1))
-    with pytest.raises(StudyConfigError, match="groups: 'odd' is not one of random, evolved"):
+    with pytest.raises(
+        StudyConfigError, match="groups: expected one of random, evolved, got 'odd'"
+    ):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
     bad = _config(tmp_path, TINY.replace("budget = 3 }", "budget = 3, evaluation_s = 2.0 }", 1))
     with pytest.raises(StudyConfigError, match=r"evolution\.evaluation_s: set by the study"):
@@ -176,7 +178,7 @@ def test_config_errors_name_the_file_and_key(tmp_path: Path) -> None:
     with pytest.raises(StudyConfigError, match="fewer robots are born than the group needs"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
     bad = _config(tmp_path, TINY.replace("robots = 3", "robots = 1"))
-    with pytest.raises(StudyConfigError, match="robots: must be >= 2"):
+    with pytest.raises(StudyConfigError, match="robots: expected an integer >= 2"):
         run_study("swap", "ci", out=tmp_path / "x", config_file=bad)
     bad = _config(tmp_path, TINY.replace('servo = "revolve"\n', "", 1))
     with pytest.raises(StudyConfigError, match=r"swap.toml:scales.ci: missing key 'servo'"):

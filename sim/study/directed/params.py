@@ -92,7 +92,7 @@ def parse_params(table: ScaleTable) -> DirectedParams:
         population=table.count("population", low=2),
         generations=table.count("generations"),
         evaluation_s=table.positive("evaluation_s"),
-        settle_s=float(table.get("settle_s", (int, float), 1.0)),
+        settle_s=table.number("settle_s", 1.0),
         trajectory_every=table.count("trajectory_every", 5),
         seed=int(table.get("seed", int)),
         hyperneat=dict(overrides),

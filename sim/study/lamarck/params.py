@@ -213,7 +213,7 @@ def _evolution(table: ScaleTable) -> EvolutionParams:
         max_parts=t.count("max_parts", defaults.max_parts),
         max_outputs=t.count("max_outputs", defaults.max_outputs),
         mu_parts=t.positive("mu_parts", defaults.mu_parts),
-        sigma_parts=float(t.get("sigma_parts", (int, float), defaults.sigma_parts)),
+        sigma_parts=t.number("sigma_parts", defaults.sigma_parts),
         min_active_hinges=t.count("min_active_hinges", defaults.min_active_hinges),
     )
 
@@ -238,7 +238,7 @@ def parse_params(table: ScaleTable) -> LamarckParams:
         seed=int(table.get("seed", int)),
         servo=table.servo(),
         evaluation_s=table.positive("evaluation_s"),
-        settle_s=float(table.get("settle_s", (int, float), 1.0)),
+        settle_s=table.number("settle_s", 1.0),
         parts=parts,
         hyperneat=hyperneat.to_json(),
         correction=correction,

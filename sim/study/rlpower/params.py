@@ -81,7 +81,7 @@ def parse_params(table: ScaleTable) -> RLPowerParams:
         runs=table.count("runs"),
         evaluations=evaluations,
         evaluation_s=table.positive("evaluation_s"),
-        settle_s=float(table.get("settle_s", (int, float), 1.0)),
+        settle_s=table.number("settle_s", 1.0),
         seed=int(table.get("seed", int)),
         epochs=table.count("epochs", 10),
         correction=str(table.get("correction", str, "bonferroni")),

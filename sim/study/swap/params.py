@@ -38,7 +38,7 @@ def parse_params(table: ScaleTable) -> SwapParams:
         raise StudyConfigError(f"{table.where}.groups: a group is listed twice")
     servo = table.servo()
     evaluation_s = table.positive("evaluation_s")
-    settle_s = float(table.get("settle_s", (int, float), 1.0))
+    settle_s = table.number("settle_s", 1.0)
     if settle_s < 0.0:
         raise StudyConfigError(f"{table.where}.settle_s: must be >= 0")
     lineages, evolution = parse_evolution(table, servo, evaluation_s, settle_s)
