@@ -15,7 +15,7 @@ from arena.server.config import ServerConfig, parse_config
 from sim.life.run import FERTILE_RADIUS_M, FERTILE_THRESHOLD, MATING_AREA_STARTS, life_light
 from sim.world.scene import ARENA_LEDS
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_the_arena_config_and_its_docs_default_to_the_floor_plan() -> None:

@@ -12,7 +12,7 @@ from arena.vision.tracker import ROBOT_MARKER_SIZE
 from hardware.cad.dims import MARKER_PAPER, MARKER_SIDE
 from sim.media.render import MARKER_BORDER_M, MARKER_SIZE_M
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 # "80 mm white", "80 mm matte paper", "paper square 80 mm": the lid marker's paper square.
 PAPER = re.compile(r"(\d+) mm (?:white|matte paper)|paper square (\d+) mm")
 
