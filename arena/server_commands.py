@@ -61,8 +61,7 @@ def register(subparsers: Any) -> None:
 def run_keys(args: argparse.Namespace) -> int:
     """Print the arena's public key."""
     try:
-        config = load_config(args.config) if args.config else ServerConfig()
-        config = config.with_overrides(data_dir=args.data)
+        config = _file_config(args).with_overrides(data_dir=args.data)
         authority = ArenaAuthority.in_folder(config.data_dir, config.certificate_hours)
     except (ConfigError, CredentialError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -71,9 +70,13 @@ def run_keys(args: argparse.Namespace) -> int:
     return 0
 
 
+def _file_config(args: argparse.Namespace) -> ServerConfig:
+    """--config's arena.toml, or the embedded defaults."""
+    return load_config(args.config) if args.config else ServerConfig()
+
+
 def _config(args: argparse.Namespace) -> ServerConfig:
-    config = load_config(args.config) if args.config else ServerConfig()
-    config = config.with_overrides(port=args.port, data_dir=args.data, host=args.host)
+    config = _file_config(args).with_overrides(port=args.port, data_dir=args.data, host=args.host)
     for name, port in (("--port", config.port), ("--legacy-port", args.legacy_port)):
         if port is not None and not 0 <= port <= 65535:
             raise ConfigError(f"{name}: must be a port number 0..65535, got {port}")

@@ -64,7 +64,7 @@ def handshake_round(seed: int, loss: float) -> float:
         certificate = issue_certificate(ARENA, i + 1, key.public_hex, time.time() + 3600.0)
         transport = UdpTransport(
             key,
-            ARENA.private.public_key(),
+            ARENA.public,
             ("127.0.0.1", ports[i]),
             [("127.0.0.1", ports[1 - i])],
             drop_probability=loss,

@@ -7,10 +7,9 @@ import time
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
 
 from firmware.credentials import Certificate, RobotKey, issue_certificate
-from firmware.mating.credentials import MatingCredentials
 
 ARENA = RobotKey.generate()  # the test arena's signing key
-ARENA_PUBLIC: Ed25519PublicKey = ARENA.private.public_key()
+ARENA_PUBLIC: Ed25519PublicKey = ARENA.public
 
 
 def certified(
@@ -19,9 +18,3 @@ def certified(
     """A fresh robot key and the arena's certificate of it."""
     key = RobotKey.generate()
     return key, issue_certificate(authority, marker, key.public_hex, time.time() + valid_s)
-
-
-def mating_credentials(marker: int) -> MatingCredentials:
-    """Credentials of a certified robot whose certificate is at hand."""
-    key, certificate = certified(marker)
-    return MatingCredentials(key, ARENA_PUBLIC, lambda: certificate)

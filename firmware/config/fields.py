@@ -223,7 +223,13 @@ class Nested:
     cls: type[Any]
 
     def parse(self, value: object) -> Any:
-        raise NotImplementedError("nested tables are read by read()")
+        """A bare mapping as `cls` (in a file, `read` reads the sub-table with its place)."""
+        if not isinstance(value, Mapping):
+            raise MismatchError(f"expected a table, got {shown(value)}")
+        try:
+            return read(self.cls, Table(value, "value"))
+        except ConfigError as error:
+            raise MismatchError(str(error).removeprefix("value: ")) from None
 
     def dump(self, value: Any) -> Any:
         return document(value)

@@ -61,9 +61,14 @@ class RobotKey:
         return cls(Ed25519PrivateKey.generate())
 
     @property
+    def public(self) -> Ed25519PublicKey:
+        """The public half (what checks this key's signatures)."""
+        return self.private.public_key()
+
+    @property
     def public_hex(self) -> str:
         """The public key as 64 hex digits (what the arena registers)."""
-        return public_hex(self.private.public_key())
+        return public_hex(self.public)
 
     def sign_hex(self, data: bytes) -> str:
         """The signature of data, 128 hex digits."""

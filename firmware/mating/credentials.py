@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
 
-from firmware.credentials import Certificate, RobotKey
+from firmware.credentials import Certificate, RobotKey, public_key_from_hex
 from firmware.tracking import TrackingClient
 
 REFRESH_BEFORE_S = 3600.0
@@ -74,8 +74,14 @@ class CertificateKeeper:
             return usable
 
 
-def credentials_from(
-    key: RobotKey, authority: Ed25519PublicKey, keeper: CertificateKeeper
+def fetched_credentials(
+    client: TrackingClient,
+    key: RobotKey,
+    arena_public_key: str,
+    clock: Callable[[], float] = time.monotonic,
 ) -> MatingCredentials:
-    """Credentials whose certificate comes from the keeper."""
+    """The robot's key, the pinned arena key (robot.toml's arena_public_key), and a
+    certificate fetched through `client` by a CertificateKeeper (its retry wait on `clock`)."""
+    authority = public_key_from_hex(arena_public_key, "arena_public_key")
+    keeper = CertificateKeeper(client, authority, clock=clock)
     return MatingCredentials(key, authority, keeper, lambda: keeper.last_error)

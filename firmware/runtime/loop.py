@@ -75,6 +75,28 @@ class LoopEvents(Protocol):
         """The life state changed."""
 
 
+class QuietEvents:
+    """LoopEvents that tell nobody: a base for plugs that care about a few of them."""
+
+    def ticked(self, out: TickOutput, t: float) -> None:
+        """Nothing."""
+
+    def evaluated(self, measured: Measured, evaluation: Evaluation, core: RobotCore) -> None:
+        """Nothing."""
+
+    def window_started(self, index: int, t: float) -> None:
+        """Nothing."""
+
+    def window_abandoned(self, index: int, t: float) -> None:
+        """Nothing."""
+
+    def window_ended(self, window: WindowEnd, t: float) -> None:
+        """Nothing."""
+
+    def life_state(self, state: str, t: float) -> None:
+        """Nothing."""
+
+
 class RobotLoop:
     """One robot's tick sequence; the same on the Pi and in the twin."""
 

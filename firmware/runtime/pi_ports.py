@@ -8,9 +8,9 @@ from collections.abc import Iterator
 from firmware.learning.base import Learner
 from firmware.mating.agent import MatingAgent
 from firmware.runtime.background import Job, TrackingWorker
-from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
+from firmware.runtime.core import Evaluation, RobotCore, WindowEnd
 from firmware.runtime.logs import log_event
-from firmware.runtime.loop import Measured
+from firmware.runtime.loop import Measured, QuietEvents
 from firmware.runtime.mating_step import mating_step
 
 
@@ -36,15 +36,12 @@ class WorkerTracking:
             yield Measured(result.window, result.measurement, result.error)
 
 
-class LoggedEvents:
+class LoggedEvents(QuietEvents):
     """The firmware's JSON log; checkpoints and state reports go to the worker."""
 
     def __init__(self, logger: logging.Logger, worker: TrackingWorker) -> None:
         self.logger = logger
         self.worker = worker
-
-    def ticked(self, out: TickOutput, t: float) -> None:
-        """Nothing to tell per tick."""
 
     def evaluated(self, measured: Measured, evaluation: Evaluation, core: RobotCore) -> None:
         """Log the evaluation and save the checkpoint it made."""

@@ -25,9 +25,9 @@ from types import FrameType
 from typing import IO
 
 from firmware.config import RobotConfig
-from firmware.credentials import RobotKey, load_key_if_present, public_key_from_hex
+from firmware.credentials import RobotKey, load_key_if_present
 from firmware.mating.agent import MatingAgent, load_own_genome
-from firmware.mating.credentials import CertificateKeeper, credentials_from
+from firmware.mating.credentials import fetched_credentials
 from firmware.runtime.background import TrackingWorker
 from firmware.runtime.checkpoint import load_checkpoint
 from firmware.runtime.core import RobotCore
@@ -125,9 +125,9 @@ def open_mating(
         try:
             genome = load_own_genome(config)
             if genome is not None:
-                authority = public_key_from_hex(config.arena_public_key, "arena_public_key")
-                keeper = CertificateKeeper(tracking_client(config, key), authority)
-                return MatingAgent(config, genome, logger, credentials_from(key, authority, keeper))
+                client = tracking_client(config, key)
+                credentials = fetched_credentials(client, key, config.arena_public_key)
+                return MatingAgent(config, genome, logger, credentials)
         except (ValueError, OSError) as error:
             reason = str(error)
     log_event(logger, "mating_disabled", logging.WARNING, reason=reason)

@@ -24,13 +24,13 @@ from firmware.config import (
     PathsConfig,
     RobotConfig,
 )
-from firmware.credentials import generate_key_file, load_key_file, public_key_from_hex
+from firmware.credentials import generate_key_file, load_key_file
 from firmware.learning.base import Learner
-from firmware.mating.credentials import CertificateKeeper, credentials_from
+from firmware.mating.credentials import fetched_credentials
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
 from firmware.runtime.learners import make_learner
 from firmware.runtime.logs import JsonFormatter
-from firmware.runtime.loop import Measured, RobotLoop
+from firmware.runtime.loop import Measured, QuietEvents, RobotLoop
 from firmware.runtime.mating_step import mating_step
 from firmware.runtime.service import tracking_client
 from genome.genome import Genome
@@ -178,13 +178,10 @@ class TwinRobot:
         self.logger = robot_logger(config.name, config.paths.log)
         key = load_key_file(config.paths.key)  # made at its "build" (robot_key_for)
         self.tracking = tracking_client(config, key)
-        authority = public_key_from_hex(config.arena_public_key, "arena_public_key")
-        keeper = CertificateKeeper(
-            tracking_client(config, key), authority, clock=lambda: world.time
+        credentials = fetched_credentials(
+            tracking_client(config, key), key, config.arena_public_key, lambda: world.time
         )
-        self.agent = SimTimeMatingAgent(
-            config, genome, self.logger, credentials_from(key, authority, keeper), mating_seed
-        )
+        self.agent = SimTimeMatingAgent(config, genome, self.logger, credentials, mating_seed)
         self.evaluations: list[EvaluationPoint] = []
         self.state = ""
         self.first_fertile: tuple[float, float] | None = None  # (sim t, wall s)
@@ -221,7 +218,7 @@ class Narrator(Protocol):
         """The mating server's answer to an upload (a child may be born)."""
 
 
-class LifePorts:
+class LifePorts(QuietEvents):
     """The twin's plugs of one robot's firmware loop in a life run."""
 
     def __init__(self, robot: TwinRobot, narrator: Narrator) -> None:
@@ -265,15 +262,6 @@ class LifePorts:
                     self.narrator.look_for_child(t, item.upload.answer if item.upload else None)
 
     # --- LoopEvents: the run's timeline ---------------------------------------------------------
-
-    def ticked(self, out: TickOutput, t: float) -> None:
-        pass
-
-    def window_started(self, index: int, t: float) -> None:
-        pass
-
-    def window_ended(self, window: WindowEnd, t: float) -> None:
-        pass
 
     def window_abandoned(self, index: int, t: float) -> None:
         self.narrator.event(

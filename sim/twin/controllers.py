@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from arena.server.trails import FitnessReport, Trail, TrailParams
 from firmware.brains.base import NO_SENSORS, Brain
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
-from firmware.runtime.loop import Measured, RobotLoop
+from firmware.runtime.loop import Measured, QuietEvents, RobotLoop
 from firmware.tracking import WindowMeasurement, walked_path
 from sim.twin.firmware import FirmwareTwin
 from sim.twin.plausibility import Plausibility, PlausibilityMonitor
@@ -97,7 +97,7 @@ class _TrailTracking:
         return ready
 
 
-class _Records:
+class _Records(QuietEvents):
     """Each finished window as an EvaluationRecord, with its plausibility figures."""
 
     def __init__(
@@ -134,18 +134,6 @@ class _Records:
         )
         self.records.append(record)
         self.last = record
-
-    def window_started(self, index: int, t: float) -> None:
-        pass
-
-    def window_abandoned(self, index: int, t: float) -> None:
-        pass
-
-    def window_ended(self, window: WindowEnd, t: float) -> None:
-        pass
-
-    def life_state(self, state: str, t: float) -> None:
-        pass
 
 
 class FirmwareController:

@@ -43,7 +43,7 @@ def test_a_robot_reports_its_life_state_and_reads_its_fitness(tmp_path: Path) ->
         assert not impostor.report_state("mating")
         assert "HTTP 403" in (impostor.last_error or "")
         # The arena's certificate of the robot's key checks out against its public key.
-        authority = server.service.authority.key.private.public_key()
+        authority = server.service.authority.key.public
         certificate = client.fetch_certificate(authority)
         assert certificate is not None and certificate.public_key == ROBOT3_KEY.public_hex
         assert impostor.fetch_certificate(authority) is None

@@ -80,7 +80,7 @@ def test_certificates_check_the_arena_the_time_and_every_field() -> None:
 
 def test_a_signed_request_covers_method_target_body_time_nonce_and_marker() -> None:
     key = RobotKey.generate()
-    public = key.private.public_key()
+    public = key.public
     headers = sign_request(key, 3, "POST", "/api/robots/3/state", b'{"state":"fertile"}', 1e9)
     claim = read_signature(headers)
     assert claim is not None and claim.marker == 3 and claim.t == 1e9
@@ -98,7 +98,7 @@ def test_a_signed_request_covers_method_target_body_time_nonce_and_marker() -> N
         with pytest.raises(RequestSignatureError, match="does not match"):
             verify_request(changed, public, "POST", "/api/robots/3/state", b'{"state":"fertile"}')
     with pytest.raises(RequestSignatureError, match="does not match"):
-        verify_request(claim, RobotKey.generate().private.public_key(), "POST", "/x", b"")
+        verify_request(claim, RobotKey.generate().public, "POST", "/x", b"")
     assert read_signature({}) is None
     with pytest.raises(RequestSignatureError, match="X-Tol-Signature: missing"):
         read_signature({k: v for k, v in headers.items() if k != "X-Tol-Signature"})

@@ -49,7 +49,7 @@ class FakeTracker:
                     if claim is None:
                         return ""
                     if tracker.key is not None:
-                        public = tracker.key.private.public_key()
+                        public = tracker.key.public
                         verify_request(claim, public, method, self.path, body)
                 except RequestSignatureError:
                     return None

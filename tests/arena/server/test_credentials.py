@@ -93,7 +93,7 @@ def test_registration_and_revocation_survive_a_restart(tmp_path: Path) -> None:
         assert robot_post(client, "/api/tracking/3/start").status_code == 403  # revoked
         certificate = Certificate.from_json(client.get("/api/robots/9/certificate").get_json())
         authority = service_of(again).authority
-        assert certificate.verify(authority.key.private.public_key(), time.time())
+        assert certificate.verify(authority.key.public, time.time())
         assert certificate.marker == 9 and certificate.public_key == nine.public_hex
         lifetime = certificate.not_after - time.time()
         assert 23.9 * 3600 < lifetime <= 24 * 3600  # [auth] certificate_hours, default 24

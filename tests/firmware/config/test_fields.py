@@ -19,6 +19,7 @@ from firmware.config import (
 from firmware.config.fields import (
     Choice,
     ConfigError,
+    Nested,
     Number,
     Table,
     Text,
@@ -88,6 +89,15 @@ def test_the_writer_is_derived_from_the_declarations() -> None:
     assert "genome" not in file["mating"]  # None is left out, and reads back as None
     declared = {f.name for f in dataclasses.fields(RobotConfig)}
     assert set(file) == declared
+
+
+def test_a_nested_kind_reads_a_bare_table_as_its_dataclass() -> None:
+    tracking = Nested(TrackingConfig).parse({"url": "http://arena.test:1", "retries": 0})
+    assert tracking == TrackingConfig("http://arena.test:1", 2.0, 0)
+    with pytest.raises(ValueError, match=r"^retries: expected an integer in 0\.\.20, got 99$"):
+        Nested(TrackingConfig).parse({"retries": 99})
+    with pytest.raises(ValueError, match=r"^expected a table, got 7$"):
+        Nested(TrackingConfig).parse(7)
 
 
 def test_a_kind_checks_a_bare_value_in_the_same_words() -> None:

@@ -15,7 +15,7 @@ from arena.runner import ArenaServer
 from firmware.config import MatingConfig, RobotConfig, TrackingConfig, config_for_body
 from firmware.credentials import RobotKey
 from firmware.mating.agent import MatingAgent, MatingEvent, Snapshot
-from firmware.mating.credentials import CertificateKeeper, credentials_from
+from firmware.mating.credentials import fetched_credentials
 from firmware.mating.handshake import HandshakeTiming
 from firmware.mating.offers import OfferClient, UploadResult
 from firmware.mating.transport import UdpTransport
@@ -61,7 +61,7 @@ def wait_for(agent: MatingAgent, kind: str, timeout_s: float) -> list[MatingEven
 
 def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) -> None:
     server = ArenaServer(mating_config(tmp_path / "arena"))
-    authority = server.service.authority.key.private.public_key()  # what robots pin
+    authority = server.service.authority.key.public  # what robots pin
     fertile(server.service)
     server.serve_in_thread()
     url = f"http://127.0.0.1:{server.port}"
@@ -74,7 +74,6 @@ def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) 
         ):
             config = robot_config(tmp_path, zoo, marker, port, peer, url)
             key = KEYS[marker]  # registered with the arena; certificates come from it
-            keeper = CertificateKeeper(TrackingClient(url, marker, key), authority)
             transport = UdpTransport(
                 key,
                 authority,
@@ -84,7 +83,8 @@ def test_two_agents_agree_upload_and_the_server_makes_the_child(tmp_path: Path) 
                 rng=np.random.default_rng(marker),
             )
             genome = read_genome(zoo)
-            credentials = credentials_from(key, authority, keeper)
+            pinned = server.service.authority.public_hex
+            credentials = fetched_credentials(TrackingClient(url, marker, key), key, pinned)
             agents.append(
                 MatingAgent(
                     config, genome, logger, credentials, transport, timing=SAFE_TIMING, seed=marker
