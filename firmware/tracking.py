@@ -16,6 +16,8 @@ from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
 
 from firmware.credentials import Certificate, CertificateError, RobotKey, sign_request
 from firmware.name_resolution import BoundedResolver, is_address
+from firmware.navigation.arena_view import ArenaView
+from firmware.navigation.pose import Pose
 
 # The arena server's HTTP port: `arena serve`'s default and the robots' default tracking URL
 # (one number, defined here because the robot's firmware cannot import the arena).
@@ -31,6 +33,10 @@ DURATION_FIELD = "duration"
 FITNESS_FIELDS = (DISPLACEMENT_FIELD, PATH_FIELD, DURATION_FIELD)
 # Eq. 6.5 and its parts towards a direction, when asked for with ?target_deg=...&target_ref=...
 DIRECTED_FIELD = "directed"
+# The window's start and end poses ({"start": pose, "end": pose}, each {x, y, heading} or null).
+POSES_FIELD = "poses"
+# A robot whose last fix is older than this (s) is not counted as standing in the way.
+OTHERS_MAX_AGE_S = 60.0
 # The query that asks for the projection of the window's walk on the bearing of the LEDs.
 TOWARDS_LIGHT_QUERY = "target_deg=0&target_ref=light"
 # A window moving faster than this was not walked: 9 g servos move a modular robot a few cm/s
@@ -55,6 +61,9 @@ class WindowMeasurement:
     # Metres walked towards the LEDs (eq. 6.2 along their bearing at the start; negative
     # when walking away), when the robot asked for it (TrackingClient towards_light).
     towards_light_m: float | None = None
+    # Where the window started and where the robot is at its end (the arena's smoothed poses).
+    start_pose: Pose | None = None
+    end_pose: Pose | None = None
 
     @classmethod
     def of(
@@ -63,9 +72,16 @@ class WindowMeasurement:
         path_m: float,
         duration_s: float,
         towards_light_m: float | None = None,
+        poses: tuple[Pose | None, Pose | None] = (None, None),
     ) -> WindowMeasurement:
         """A measurement from a tracker's figures (the path made at least the distance)."""
-        return cls(displacement_m, walked_path(path_m, displacement_m), duration_s, towards_light_m)
+        return cls(
+            displacement_m,
+            walked_path(path_m, displacement_m),
+            duration_s,
+            towards_light_m,
+            *poses,
+        )
 
 
 def implausibility(measurement: WindowMeasurement) -> str | None:
@@ -109,7 +125,13 @@ def measurement_from_json(body: Any) -> WindowMeasurement | None:
         projection = directed.get("projection")
         if isinstance(projection, int | float) and not isinstance(projection, bool):
             towards = float(projection) if math.isfinite(projection) else None
-    return WindowMeasurement.of(displacement, path, duration, towards)
+    poses = body.get(POSES_FIELD)
+    start, end = (
+        (Pose.from_json(poses.get("start")), Pose.from_json(poses.get("end")))
+        if isinstance(poses, Mapping)
+        else (None, None)
+    )
+    return WindowMeasurement.of(displacement, path, duration, towards, (start, end))
 
 
 class TrackingClient:
@@ -243,6 +265,34 @@ class TrackingClient:
         """Tell the arena this robot's life state (shown on the dashboard); False on failure."""
         answer = self._request("POST", f"/api/robots/{self.marker_id}/state", {"state": state})
         return answer is not None and 200 <= answer[0] < 300
+
+    def fetch_arena(self) -> ArenaView | None:
+        """The mating area's centre and the floor (GET /api/arena) and the other robots'
+        positions (GET /api/robots); None when the arena did not say (the reason in
+        last_error). Others without a fix in the last OTHERS_MAX_AGE_S are left out."""
+        answer = self._request("GET", "/api/arena")
+        if answer is None or not 200 <= answer[0] < 300:
+            return None
+        body = answer[1] if isinstance(answer[1], Mapping) else {}
+        area = body.get("mating_area")
+        centre = Pose.from_json({**area, "heading": 0.0}) if isinstance(area, Mapping) else None
+        if centre is None:
+            self.last_error = f"GET {self._url('/api/arena')}: no mating_area x, y: {answer[1]!r}"
+            return None
+        size = Pose.from_json({"x": body.get("size_x"), "y": body.get("size_y"), "heading": 0})
+        floor = None if size is None else (size.x, size.y)
+        others: list[tuple[float, float]] = []
+        listed = self._request("GET", "/api/robots")
+        if listed is not None and 200 <= listed[0] < 300 and isinstance(listed[1], Mapping):
+            for robot in listed[1].get("robots") or []:
+                if not isinstance(robot, Mapping) or robot.get("marker") == self.marker_id:
+                    continue
+                position = robot.get("position")
+                where = Pose.from_json(position)
+                age = position.get("age") if isinstance(position, Mapping) else None
+                if where is not None and isinstance(age, int | float) and age <= OTHERS_MAX_AGE_S:
+                    others.append((where.x, where.y))
+        return ArenaView((centre.x, centre.y), floor, tuple(others))
 
     def fetch_measurement(self) -> WindowMeasurement | None:
         """The window's displacement, path length and duration (and its progress towards the

@@ -29,6 +29,7 @@ from arena.server.trails import (
     Window,
 )
 from arena.vision.pose_filter import Fix
+from firmware.navigation.pose import Pose
 
 LIFE_STATES = ("learning", "evaluating", "fertile", "mating", "cooldown")
 
@@ -335,6 +336,11 @@ class Tracker:
         # the report is the newest row's unless a start came in since the rows were read
         open_now = report if rows and rows[-1].id == current else None
         return Evaluations(total, closed, open_now)
+
+    def poses(self, marker: int) -> tuple[Pose | None, Pose | None]:
+        """The robot's window start pose and latest smoothed pose."""
+        with self._lock:
+            return self._robot(marker).trail.poses()
 
     def window(self, marker: int) -> Window:
         """The robot's current evaluation window."""

@@ -18,6 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from arena.vision.pose_filter import Fix
+from firmware.navigation.pose import Pose
 from firmware.tracking import MAX_PLAUSIBLE_SPEED_M_S, walked_path  # the robots' rules, shared
 
 DIRECTED_EPSILON = 1e-9  # the "infinitesimal constant" of eq. 6.5
@@ -294,6 +295,17 @@ class Trail:
             reason is None,
             reason,
         )
+
+    def poses(self) -> tuple[Pose | None, Pose | None]:
+        """The window's start pose and the latest smoothed pose (None before they are known)."""
+        window, last = self._window, self._last
+        start = (
+            None
+            if window.x is None or window.y is None or window.heading is None
+            else Pose(window.x, window.y, window.heading)
+        )
+        end = None if last is None or last.t < window.t else Pose(last.x, last.y, last.heading)
+        return start, end
 
     def directed(self, target: float) -> DirectedFitness | None:
         """Eq. 6.5 for the window so far, or None before the robot has been seen in it."""

@@ -218,3 +218,12 @@ class SplineBrain:
             return result
         row: NDArray[np.float64] = self._angles[index].copy()
         return row
+
+
+def time_reversed(genome: dict[str, Any]) -> dict[str, Any]:
+    """A spline brain genome played backwards: alpha'_i = alpha_{-i mod n}, so the periodic
+    spline through the points (uniform knots) becomes r'(t) = r(1 - t)."""
+    policy = SplinePolicy.from_json(genome)
+    n = policy.points.shape[1]
+    points = policy.points[:, (-np.arange(n)) % n]
+    return SplinePolicy(points, policy.period_s).to_json()

@@ -55,6 +55,7 @@ Inheritance = Literal["darwinian", "lamarckian"]
 LightTerm = Literal["mean", "gain"]
 # The fitness: the weighted mix, or RL PoWER's own reward (eq. 4.2 / 5.3: (100 v)^6).
 FitnessForm = Literal["mix", "speed6"]
+NavigationMode = Literal["off", "repertoire"]
 
 SERVO_BACKENDS: tuple[ServoBackend, ...] = typing.get_args(ServoBackend)
 
@@ -233,6 +234,26 @@ class FitnessConfig:
 
 
 @dataclass(frozen=True)
+class NavigationConfig:
+    """Heading for the mating area (firmware/navigation/README.md).
+
+    `off`: every window is a learning window (the thesis's robots). `repertoire`: the robot
+    learns for `learn_windows` windows (and on until a gait walks `walk_m_s`), tries
+    `reversals` of its gaits backwards, then walks
+    the gaits it played, chosen by the arena's pose and the bearing to the mating area;
+    `stall_s` of walking without getting on sends it back to learning for `relearn_windows`
+    windows.
+    """
+
+    mode: NavigationMode = declare(Choice.of(NavigationMode), "off")
+    learn_windows: int = declare(Integer(low=1), 20)
+    relearn_windows: int = declare(Integer(low=1), 10)
+    stall_s: float = declare(POSITIVE, 600.0)
+    reversals: int = declare(Integer(low=0), 4)
+    walk_m_s: float = declare(POSITIVE, 0.001)
+
+
+@dataclass(frozen=True)
 class TrackingConfig:
     """The arena's tracking server and how patiently to ask it."""
 
@@ -298,6 +319,7 @@ class RobotConfig:
     brain: BrainConfig = nested(BrainConfig)
     learner: LearnerConfig = nested(LearnerConfig)
     fitness: FitnessConfig = nested(FitnessConfig)
+    navigation: NavigationConfig = nested(NavigationConfig)
     tracking: TrackingConfig = nested(TrackingConfig)
     mating: MatingConfig = nested(MatingConfig)
     paths: PathsConfig = nested(PathsConfig)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
+from firmware.navigation.arena_view import ArenaView
 from firmware.runtime.checkpoint import Checkpoint, save_checkpoint
 from firmware.runtime.core import WindowEnd
 from firmware.runtime.logs import log_event
@@ -36,6 +37,7 @@ class Result:
     window: WindowEnd
     measurement: WindowMeasurement | None
     error: str | None
+    arena: ArenaView | None = None  # what a navigating robot asked the arena (want_arena)
 
 
 _T = TypeVar("_T")
@@ -68,6 +70,8 @@ class TrackingWorker:
     jobs: queue.Queue[Job | None] = field(default_factory=queue.Queue)
     saves: queue.Queue[Checkpoint | None] = field(default_factory=queue.Queue)
     results: queue.Queue[Result] = field(default_factory=queue.Queue)
+    # A navigating robot also asks the arena where the mating area and the other robots are.
+    want_arena: bool = False
 
     def __post_init__(self) -> None:
         self._network = threading.Thread(target=self._requests, name="tracking", daemon=True)
@@ -121,7 +125,8 @@ class TrackingWorker:
         elif job.kind == "fetch" and job.window is not None:
             measurement = client.fetch_measurement() if client is not None else None
             error = None if client is None else client.last_error
-            self.results.put(Result(job.window, measurement, error))
+            arena = client.fetch_arena() if self.want_arena and client is not None else None
+            self.results.put(Result(job.window, measurement, error, arena))
 
     def stop(self, network_wait_s: float) -> int:
         """Write every pending checkpoint, drop requests not yet begun, give the one in flight

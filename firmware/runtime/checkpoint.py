@@ -15,7 +15,8 @@ CHECKPOINT_VERSION = 1
 
 @dataclass(frozen=True)
 class Checkpoint:
-    """Evaluations done (valid and invalid), the best fitness, and the learner's JSON state."""
+    """Evaluations done (valid and invalid), the best fitness, the learner's JSON state and the
+    navigator's (None without navigation; files written before it have none)."""
 
     robot: str
     hinge_count: int
@@ -23,6 +24,7 @@ class Checkpoint:
     invalid_evaluations: int
     best_fitness: float | None
     learner: dict[str, Any] | None
+    navigation: dict[str, Any] | None = None  # firmware.navigation.Navigator.state()
 
     def to_json(self) -> dict[str, Any]:
         """The checkpoint file's JSON object."""
@@ -34,6 +36,7 @@ class Checkpoint:
             "invalid_evaluations": self.invalid_evaluations,
             "best_fitness": self.best_fitness,
             "learner": self.learner,
+            "navigation": self.navigation,
         }
 
 
@@ -71,6 +74,7 @@ def load_checkpoint(path: Path, robot: str, hinge_count: int) -> Checkpoint | No
         if data.get("best_fitness") is None
         else float(need("best_fitness", (int, float))),
         learner=None if data.get("learner") is None else need("learner", dict),
+        navigation=None if data.get("navigation") is None else need("navigation", dict),
     )
     if checkpoint.robot != robot or checkpoint.hinge_count != hinge_count:
         raise ConfigError(

@@ -14,6 +14,7 @@ from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
 from firmware.learning.fitness import FitnessWeights, light_gain, rlpower_reward
 from firmware.life import LifeMachine, LifeSettings, LifeState
+from firmware.navigation.navigator import NavigationSettings, Navigator, WindowKind
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
 from firmware.tracking import WindowMeasurement, implausibility
@@ -55,6 +56,8 @@ class Evaluation:
     fitness: float | None
     reason: str  # "ok", or why there is no fitness
     checkpoint: Checkpoint
+    kind: WindowKind = "learn"  # a learner's window, or a navigator's try or walk (not learned)
+    gait: int | None = None  # a walk's gait in the navigator's repertoire
 
 
 class RobotCore:
@@ -75,7 +78,11 @@ class RobotCore:
         self.evaluations = 0 if resumed is None else resumed.evaluations
         self.invalid_evaluations = 0 if resumed is None else resumed.invalid_evaluations
         self.best_fitness = None if resumed is None else resumed.best_fitness
-        self.brain: Brain = make_brain(config, initial_genome(config, learner))
+        self.navigator = navigator_of(config, learner, resumed)
+        first = initial_genome(config, learner)
+        if self.navigator is not None:
+            first = self.navigator.first(first).genome
+        self.brain: Brain = make_brain(config, first)
         self._last_t: float | None = None
         self._window_start: float | None = None
         self._start_pending = learner is not None
@@ -87,7 +94,9 @@ class RobotCore:
         self.life = LifeMachine(LifeSettings.from_config(config))
         self._first_dt = 1.0 / config.tick_rate_hz
         self._window_s = config.evaluation_time_s
-        self._half_window_s = 0.5 * config.evaluation_time_s
+        if self.navigator is not None and self.navigator.playing is not None:
+            self._window_s = self.navigator.playing.seconds
+        self._half_window_s = 0.5 * self._window_s
 
     @property
     def awaiting(self) -> int | None:
@@ -165,7 +174,7 @@ class RobotCore:
         reason it is invalid."""
         if measurement is None:
             return None, "no measurement from the tracking server"
-        wanted = MIN_TRACKED_FRACTION * self.config.evaluation_time_s
+        wanted = MIN_TRACKED_FRACTION * self._window_s
         if measurement.duration_s < wanted:
             return None, f"tracked for {measurement.duration_s:.2f} s only (< {wanted:.2f} s)"
         problem = implausibility(measurement)
@@ -189,21 +198,44 @@ class RobotCore:
     def complete(
         self, index: int, measurement: WindowMeasurement | None, light_mean: float | None
     ) -> Evaluation:
-        """Tell the learner the window's fitness, switch to its next policy; the checkpoint."""
+        """Score the window; a learning window's fitness goes to the learner, a walk's motion
+        to the navigator; switch to the next window's policy. The checkpoint to save."""
         if self.learner is None or self._awaiting != index:
             raise ValueError(f"RobotCore.complete: evaluation {index} is not awaited")
         fitness, reason = self.fitness_of(measurement, light_mean, self._ended_gain)
-        self.learner.tell(fitness)
+        navigator = self.navigator
+        kind: WindowKind = "learn"
+        gait = None
+        if navigator is not None and navigator.playing is not None:
+            kind, gait = navigator.playing.kind, navigator.playing.gait
+        if kind == "learn":
+            self.learner.tell(fitness)
         self.evaluations += 1
         if fitness is None:
             self.invalid_evaluations += 1
         elif self.best_fitness is None or fitness > self.best_fitness:
             self.best_fitness = fitness
-        self.brain = make_brain(self.config, self.learner.ask())
+        if navigator is None:
+            genome = self.learner.ask()
+        else:
+            start, end = (
+                (None, None)
+                if measurement is None
+                else (
+                    measurement.start_pose,
+                    measurement.end_pose,
+                )
+            )
+            if fitness is not None:  # a window the arena could not score says nothing
+                navigator.finished(start, end, self._window_s)
+            playing = navigator.next(end, self.learner.ask)
+            genome, self._window_s = playing.genome, playing.seconds
+            self._half_window_s = 0.5 * self._window_s
+        self.brain = make_brain(self.config, genome)
         self.brain.reset()
         self._awaiting = None
         self._start_pending = True
-        return Evaluation(index, fitness, reason, self.checkpoint())
+        return Evaluation(index, fitness, reason, self.checkpoint(), kind, gait)
 
     def checkpoint(self) -> Checkpoint:
         """The state to save now."""
@@ -214,4 +246,26 @@ class RobotCore:
             invalid_evaluations=self.invalid_evaluations,
             best_fitness=self.best_fitness,
             learner=None if self.learner is None else self.learner.state(),
+            navigation=None if self.navigator is None else self.navigator.state(),
         )
+
+
+def navigator_of(
+    config: RobotConfig, learner: Learner | None, resumed: Checkpoint | None
+) -> Navigator | None:
+    """The config's navigator (resumed from the checkpoint), or None: no navigation, or no
+    learner to make gaits with."""
+    nav = config.navigation
+    if nav.mode == "off" or learner is None:
+        return None
+    settings = NavigationSettings(
+        learn_windows=nav.learn_windows,
+        relearn_windows=nav.relearn_windows,
+        stall_s=nav.stall_s,
+        reversals=nav.reversals,
+        walk_m_s=nav.walk_m_s,
+    )
+    navigator = Navigator(settings, config.brain.gait_period_s, config.evaluation_time_s)
+    if resumed is not None and resumed.navigation is not None:
+        navigator.restore(resumed.navigation, "checkpoint.navigation")
+    return navigator

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from firmware.brains.base import SensorReadings
+from firmware.navigation.arena_view import ArenaView
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
 from firmware.tracking import WindowMeasurement
 
@@ -31,6 +32,7 @@ class Measured:
     window: WindowEnd
     measurement: WindowMeasurement | None
     error: str | None = None
+    arena: ArenaView | None = None  # what a navigating robot asked the arena alongside
 
 
 class WindowTracking(Protocol):
@@ -116,6 +118,9 @@ class RobotLoop:
     def _complete_ready(self) -> None:
         for measured in self.tracking.ready():
             window = measured.window
+            navigator = self.core.navigator
+            if measured.arena is not None and navigator is not None:
+                navigator.see(measured.arena)
             evaluation = self.core.complete(window.index, measured.measurement, window.light_mean)
             self.events.evaluated(measured, evaluation, self.core)
 

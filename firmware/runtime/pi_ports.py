@@ -33,7 +33,7 @@ class WorkerTracking:
         results = self.worker.results
         while not results.empty():
             result = results.get_nowait()
-            yield Measured(result.window, result.measurement, result.error)
+            yield Measured(result.window, result.measurement, result.error, result.arena)
 
 
 class LoggedEvents(QuietEvents):

@@ -190,7 +190,12 @@ class FirmwareRun:
             options.record.parent.mkdir(parents=True, exist_ok=True)
             record = options.record.open("w", encoding="utf-8", buffering=1 << 16)
         hardware = open_hardware(config, options.mock, options.pigpiod, record)
-        worker = TrackingWorker(client, config.paths.checkpoint, logger)
+        worker = TrackingWorker(
+            client,
+            config.paths.checkpoint,
+            logger,
+            want_arena=core.navigator is not None,
+        )
         heartbeat = HeartbeatWriter(config.paths.heartbeat)
         watchdog = None
         if options.watchdog and options.config_path is not None:

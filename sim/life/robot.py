@@ -126,6 +126,7 @@ def life_config(
         tracking=tracking,
         mating=mating,
         fitness=rules.fitness,
+        navigation=rules.navigation,
         arena_public_key=arena_public_key,
         learner=learner,
         brain=brain,
@@ -205,6 +206,14 @@ class Narrator(Protocol):
         """The mating server's answer to an upload (a child may be born)."""
 
 
+def _played(evaluation: Evaluation, end: WindowEnd) -> str:
+    """What the window played: a learner's proposal, or a gait of the repertoire (its length)."""
+    seconds = end.ended_s - end.started_s
+    if evaluation.kind != "walk" or evaluation.gait is None:
+        return f"{evaluation.kind:<5} {seconds:4.0f} s"
+    return f"gait {evaluation.gait:>2} {seconds:3.0f} s"
+
+
 class LifePorts(QuietEvents):
     """The twin's plugs of one robot's firmware loop in a life run."""
 
@@ -227,7 +236,12 @@ class LifePorts(QuietEvents):
 
     def end(self, window: WindowEnd, t: float) -> None:
         self._flush()
-        self._ready.append(Measured(window, self.r.tracking.fetch_measurement()))
+        tracking = self.r.tracking
+        measurement = tracking.fetch_measurement()
+        arena = None
+        if self.r.twin.core.navigator is not None:  # as the robot's tracking worker asks
+            arena = tracking.fetch_arena()
+        self._ready.append(Measured(window, measurement, arena=arena))
 
     def ready(self) -> list[Measured]:
         ready, self._ready = self._ready, []
@@ -308,7 +322,7 @@ class LifePorts(QuietEvents):
             end.light_gain,
         )
         r.evaluations.append(point)
-        fitness = "-" if point.fitness is None else f"{point.fitness:.3f}"
+        fitness = "-" if point.fitness is None else f"{point.fitness:.3g}"
         light = "-" if point.light is None else f"{point.light:.2f}"
         if point.light_gain is not None:
             light += f" (gain {point.light_gain:+.2f})"
@@ -316,7 +330,8 @@ class LifePorts(QuietEvents):
             t,
             "evaluation",
             r.name,
-            f"#{end.index:<3d} fitness {fitness:>6}  moved {point.displacement_m:.2f} m  "
+            f"#{end.index:<3d} {_played(evaluation, end)}  fitness {fitness:>6}  "
+            f"moved {point.displacement_m:.2f} m  "
             f"light {light}  {point.distance_m:.2f} m from the LEDs"
             + ("" if evaluation.reason == "ok" else f"  ({evaluation.reason})"),
         )

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from firmware.config import FitnessConfig
+from firmware.config import FitnessConfig, NavigationConfig
 from firmware.learning.rlpower import VARIANTS
 
 # The parents' budget: one hour of simulated life (120 windows of 30 s). The thesis's robots
@@ -32,6 +32,8 @@ class LifeRules:
     variant: str  # RL PoWER variant (Table 5.3: B, two tournament parents)
     operator_rights: bool  # the operator sets a robot upright that lies on its side or back
     wait_for_mate_s: float | None  # how long a fertile robot stands still; None: until the end
+    # the robots' [navigation] (off: the thesis's robots)
+    navigation: NavigationConfig = field(default_factory=NavigationConfig)
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -65,6 +67,19 @@ class LifeRules:
         ]
         return " + ".join(terms) or "0"
 
+    def navigation_text(self) -> str:
+        """How the robot gets to the LEDs, in a few words."""
+        nav = self.navigation
+        if nav.mode == "off":
+            return "every window learns; the LEDs are found by the walk the fitness rewards"
+        return (
+            f"learns {nav.learn_windows} windows (and on until a gait walks "
+            f"{1000 * nav.walk_m_s:g} mm/s), tries {nav.reversals} gaits backwards, then "
+            f"walks its measured gaits towards the LEDs by the arena's pose (repertoire "
+            f"planner; {nav.relearn_windows} more learning windows after {nav.stall_s:g} s "
+            "without getting on)"
+        )
+
     def wait_text(self) -> str:
         """How long a fertile robot waits for a mate."""
         wait = self.wait_for_mate_s
@@ -84,22 +99,28 @@ THESIS = LifeRules(
     wait_for_mate_s=None,
 )
 
-# This run's default: the thesis's learner and windows, rewarded for walking towards the LEDs
-# (the arena's eq. 6.2 projection on their bearing), with reward memory 0.8 and the operator.
+# This run's default: the thesis's learner, windows and reward (eq. 5.3), then navigation to
+# the LEDs with the gaits learned (firmware/navigation), and the operator.
 STEERING = THESIS.replace(
     name="this run",
-    fitness=FitnessConfig(path=0.0, displacement=0.0, light=0.0, towards_light=1.0),
-    reward_memory=0.8,
+    navigation=NavigationConfig(mode="repertoire"),
     operator_rights=True,
 )
 
+NAVIGATION_REASON = (
+    "an open-loop gait walks one way in the robot's own frame, so a robot gets to the corner "
+    "only by choosing gaits by where they take it: learning in every window with eq. 5.3, 2 "
+    "of 8 parents reached the LEDs in an hour (sim life --thesis-settings --seeds 1-4); "
+    "with the walk towards the LEDs as the reward, 11 of 20 (sim life --seeds 1-10, "
+    "before this navigation; firmware/navigation/README.md)"
+)
 # Why each departure: what was measured (sim/README.md, "sim life", has the figures).
 REASONS = {
+    "navigation": NAVIGATION_REASON,
     "fitness": "eq. 5.3 rewards speed in any direction: learning online towards a target "
     "3.35 m off, robots ended 0.72 m farther on average (2 of 6 runs closer), with the walk "
     "towards it 0.42 m closer (5 of 6; bench/steering_bench.py)",
-    "reward memory": "kept from the first twin, where it was measured (with 1.0 seeds 2 and 3 "
-    "made a child in 3600 s, with 0.8 seeds 1, 3, 4 and 5); not re-measured on this twin",
+    "reward memory": "asked for on the command line",
     "operator help": "a robot on its side or back has its marker and photocell turned away, "
     "so it can be neither tracked nor made fertile (on the first twin, camera seed 1 failed "
     "without it); docs/arena-setup.md has the lab right it",
@@ -127,6 +148,12 @@ def rows(ours: LifeRules, thesis: LifeRules = THESIS) -> list[tuple[str, str, st
             thesis.fitness_text(),
             ours.fitness_text(),
             thesis.fitness == ours.fitness,
+        ),
+        (
+            "navigation",
+            thesis.navigation_text(),
+            ours.navigation_text(),
+            thesis.navigation == ours.navigation,
         ),
         (
             "reward memory",

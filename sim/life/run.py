@@ -8,10 +8,10 @@
    the arena's ArUco pipeline: sim.life.tracking).
 3. In the thesis habitat (3.0 x 2.2 m, walls, two red LEDs in a corner; sim.world.photocell for
    what the hat's photocell reads) each robot runs its firmware unchanged on the twin's buses
-   (sim.twin.FirmwareTwin): RL PoWER (Table 5.3 preset) over splines with the fitness
-   1 path + 5 displacement + LIFE_LIGHT_WEIGHT * light gain (the demo's [fitness]; production's
-   robot.toml keeps the 2016 robot's mean light term) measured by the arena's HTTP API through
-   the firmware's TrackingClient; the life machine turns a robot fertile at 85 % light and it
+   (sim.twin.FirmwareTwin) by the run's rules (sim.life.rules): by default RL PoWER B with
+   Table 5.3's reward (eq. 5.3) measured by the arena's HTTP API through the firmware's
+   TrackingClient, then navigation to the LEDs with the gaits it learned
+   (firmware/navigation); the life machine turns a robot fertile at 85 % light and it
    stands still waiting for a mate (up to `wait_for_mate_s`); the firmware's mating agent
    (stepped in simulation time: sim.life.mating) does the signed UDP handshake on loopback
    and uploads the genome to the arena's mating server.
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -64,6 +65,8 @@ STARTS = {"far": FAR_STARTS, "near": NEAR_STARTS, "mating-area": MATING_AREA_STA
 CHILD_START = (0.8, 1.1, 0.0)
 # The timeline in simulation time only (no wall clock): the same seed writes the same file.
 EVENTS_FILE = "events.jsonl"
+# What a run makes in OUT besides its files; a new run into the same OUT starts without them.
+RUN_FOLDERS = ("arena", "robots", "build-packs")
 CHILD_MIN_MOVE_M = 0.03  # the child must get at least this far from where it was born
 # Where the photocell reads the 85 % threshold: the edge of the arena's mating area.
 FERTILE_RADIUS_M = MATING_AREA.radius
@@ -312,10 +315,20 @@ class LifeRun:
         )
         return robot
 
+    def _clear_previous_run(self) -> None:
+        """Remove what an earlier run made in OUT: its arena's store would be restored (fixes
+        from later times, so this run's would be ignored as old), its robots' states reused."""
+        cleared = [name for name in RUN_FOLDERS if (self.out / name).exists()]
+        for name in cleared:
+            shutil.rmtree(self.out / name)
+        if cleared:
+            self.say(f"{self.out}: cleared the previous run's {', '.join(cleared)}")
+
     def run(self) -> int:
         """Set up, live, report; 0 when a child was born, built and moved, else 1."""
         options = self.options
         self.out.mkdir(parents=True, exist_ok=True)
+        self._clear_previous_run()
         (self.out / EVENTS_FILE).write_text("")
         keys = ArenaKeys.generate()
         ports_list = free_udp_ports(3)

@@ -120,6 +120,9 @@ class CameraFeed(GroundTruthFeed):
         self.camera = overhead_camera(world, *CAMERA_SIZE)
         self.full_render_every = full_render_every
         self.background = self._render_background()
+        # The tracker reads BGR, as from a webcam; the markers are black and white, so they
+        # are pasted straight onto a BGR copy of the background.
+        self.background_bgr = np.ascontiguousarray(self.background[:, :, ::-1])
         self.calibration = self._calibrate()
         self.tracker = Tracker(self.calibration)
         self.detected = 0
@@ -135,19 +138,21 @@ class CameraFeed(GroundTruthFeed):
         return frame
 
     def _calibrate(self) -> Calibration:
-        bgr = np.ascontiguousarray(self.background[:, :, ::-1])
         return calibrate_floor(
-            bgr, reference_markers(), REFERENCE_SIZE_M, camera_height=self.camera.position[2]
+            self.background_bgr,
+            reference_markers(),
+            REFERENCE_SIZE_M,
+            camera_height=self.camera.position[2],
         )
 
-    def frame(self) -> Image:
-        """The current overhead frame (RGB)."""
+    def frame_bgr(self) -> Image:
+        """The current overhead frame as the tracker reads it (BGR)."""
         if self.full_render_every > 0 and self.frames % self.full_render_every == 0:
             frame, _ = overhead_frame(self.world, self.camera)
             for reference in reference_markers():
                 paste_reference(frame, reference, self.camera)
-            return frame
-        frame = self.background.copy()
+            return np.ascontiguousarray(frame[:, :, ::-1])
+        frame = self.background_bgr.copy()
         for robot in self.world.robots:
             paste_marker(frame, robot, self.camera)
         return frame
@@ -156,8 +161,7 @@ class CameraFeed(GroundTruthFeed):
         """Called after every physics tick: a frame through the tracker when one is due."""
         world = self.world
         if world.ticks % self.every == 0:
-            image = np.ascontiguousarray(self.frame()[:, :, ::-1])
-            result = self.tracker.process(Frame(self.frames, world.time, image))
+            result = self.tracker.process(Frame(self.frames, world.time, self.frame_bgr()))
             self.pending.extend(result.fixes)
             self.frames += 1
             self.detected += len(result.poses)

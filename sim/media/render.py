@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -111,14 +112,23 @@ def _render(
 
 
 def marker_image(marker: int, px: int = 300, dictionary: str = DEFAULT_DICTIONARY) -> Image:
-    """The marker with its white border as printed for a lid (RGB, square)."""
+    """The marker with its white border as printed for a lid (RGB, square; black and white,
+    so it reads the same as BGR). A fresh array: the caller may draw on it."""
+    return _marker_image(marker, px, dictionary).copy()
+
+
+@lru_cache(maxsize=64)
+def _marker_image(marker: int, px: int, dictionary: str) -> Image:
+    """marker_image, made once per marker (read only)."""
     modules = marker_modules(dictionary)
     inner = round(px * MARKER_SIZE_M / MARKER_BORDER_M / modules) * modules
     black = cv2.aruco.generateImageMarker(marker_dictionary(dictionary), marker, inner)
     canvas = np.full((px, px), 255, np.uint8)
     offset = (px - inner) // 2
     canvas[offset : offset + inner, offset : offset + inner] = black
-    return np.ascontiguousarray(np.stack([canvas] * 3, axis=2))
+    image = np.ascontiguousarray(np.stack([canvas] * 3, axis=2))
+    image.flags.writeable = False
+    return image
 
 
 def lid_corners(robot: SimRobot, size: float = MARKER_BORDER_M) -> NDArray[np.float64]:
@@ -141,19 +151,38 @@ def overhead_frame(world: World, camera: Pinhole | None = None) -> tuple[Image, 
 
 
 def paste_marker(frame: Image, robot: SimRobot, camera: Pinhole) -> None:
-    """Draw a robot's marker into an overhead frame (in place) if its lid faces the camera."""
+    """Draw a robot's marker into an overhead frame (in place) if its lid faces the camera.
+
+    The frame's channel order does not matter: the marker is black and white."""
     _, rotation = robot.core_frame()
     if rotation[2, 2] < 0.2:
         return
-    image = marker_image(robot.marker)
+    image = _marker_image(robot.marker, 300, DEFAULT_DICTIONARY)
     n = image.shape[0] - 1
     source = np.array([[0, 0], [n, 0], [n, n], [0, n]], np.float32)
     target = camera.project(lid_corners(robot)).astype(np.float32)
-    warp = cv2.getPerspectiveTransform(source, target)
-    size = (frame.shape[1], frame.shape[0])
+    # Warp into the quad's bounding box only (the rest of the frame is not touched).
+    height, width = frame.shape[:2]
+    x0 = max(0, math.floor(float(target[:, 0].min())) - 1)
+    y0 = max(0, math.floor(float(target[:, 1].min())) - 1)
+    x1 = min(width, math.ceil(float(target[:, 0].max())) + 2)
+    y1 = min(height, math.ceil(float(target[:, 1].max())) + 2)
+    if x1 <= x0 or y1 <= y0:
+        return
+    shift = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+    warp = shift @ cv2.getPerspectiveTransform(source, target)
+    size = (x1 - x0, y1 - y0)
     warped = cv2.warpPerspective(image, warp, size, flags=cv2.INTER_LINEAR)
-    mask = cv2.warpPerspective(np.full(image.shape[:2], 255, np.uint8), warp, size)
-    frame[mask > 127] = warped[mask > 127]
+    mask = cv2.warpPerspective(_white(image.shape[0]), warp, size) > 127
+    frame[y0:y1, x0:x1][mask] = warped[mask]
+
+
+@lru_cache(maxsize=4)
+def _white(px: int) -> NDArray[np.uint8]:
+    """An all-white square mask (read only)."""
+    mask = np.full((px, px), 255, np.uint8)
+    mask.flags.writeable = False
+    return mask
 
 
 def chase_frame(world: World, robot: SimRobot, width: int = 640, height: int = 480) -> Image:

@@ -14,9 +14,10 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from arena.floor_plan import MATING_AREA
+from arena.floor_plan import ARENA_SIZE_M, MATING_AREA
 from arena.server.trails import FitnessReport, Trail, TrailParams
 from firmware.brains.base import NO_SENSORS, Brain
+from firmware.navigation.arena_view import ArenaView
 from firmware.runtime.core import Evaluation, RobotCore, TickOutput, WindowEnd
 from firmware.runtime.loop import Measured, QuietEvents, RobotLoop
 from firmware.tracking import WindowMeasurement, walked_path
@@ -71,9 +72,10 @@ class DirectController:
 class _TrailTracking:
     """The arena's part of a window, done on the twin's ground-truth trail."""
 
-    def __init__(self, robot: SimRobot, trail: Trail) -> None:
+    def __init__(self, robot: SimRobot, trail: Trail, arena: ArenaView | None = None) -> None:
         self.robot = robot
         self.trail = trail
+        self.arena = arena  # what a navigating robot is told about the floor plan
         self.motion: CoreMotion | None = None  # this tick's physics state
         self.tracked = False  # whether this tick's fix is in the trail already
         self.report: FitnessReport | None = None
@@ -88,12 +90,16 @@ class _TrailTracking:
         report = self.report = self.trail.report(t)
         measurement = (
             WindowMeasurement.of(
-                report.displacement, report.path, report.duration, self._towards_light()
+                report.displacement,
+                report.path,
+                report.duration,
+                self._towards_light(),
+                self.trail.poses(),
             )
             if report.valid
             else None
         )
-        self._ready.append(Measured(window, measurement))
+        self._ready.append(Measured(window, measurement, arena=self.arena))
 
     def ready(self) -> list[Measured]:
         ready, self._ready = self._ready, []
@@ -161,7 +167,11 @@ class FirmwareController:
         self.robot = robot = twin.robot
         self.trail = Trail(trail_params, clock())
         self.monitor = monitor  # per-window plausibility figures, when given
-        self._tracking = _TrailTracking(robot, self.trail)
+        # A navigating robot is told the floor plan's mating area (the robot alone on it).
+        arena = None
+        if twin.core.navigator is not None:
+            arena = ArenaView((MATING_AREA.x, MATING_AREA.y), ARENA_SIZE_M)
+        self._tracking = _TrailTracking(robot, self.trail, arena)
         self._events = _Records(robot.name, self._tracking, monitor)
         self.loop = RobotLoop(twin.core, self._tracking, self._events)
         self.records = self._events.records

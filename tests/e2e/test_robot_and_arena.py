@@ -93,3 +93,31 @@ def test_a_robot_steering_by_light_reads_its_progress_towards_the_leds(tmp_path:
         assert core.fitness_of(away, None) == (0.0, "ok")  # walking away scores as standing
     finally:
         server.close()
+
+
+def test_a_navigating_robot_reads_its_poses_the_mating_area_and_the_others(tmp_path: Path) -> None:
+    """The fitness answer carries the window's start and end poses; /api/arena and
+    /api/robots give the navigator its target, the floor and where the other robots stand."""
+    server = ArenaServer(keyed_config(tmp_path / "data"))
+    server.serve_in_thread()
+    try:
+        tracker = server.service.tracker
+        client = TrackingClient(f"http://127.0.0.1:{server.port}", 3, ROBOT3_KEY)
+        tracker.ingest([Fix(3, 1.0, 1.0, 0.5, 10.0), Fix(4, 2.0, 1.5, 0.0, 10.0)])
+        assert client.start_window()
+        # 0.3 m along +x in 10 s while turning from 0.5 to 0.8 rad.
+        tracker.ingest(
+            [Fix(3, 1.0 + 0.01 * k, 1.0, 0.5 + 0.01 * k, 10.0 + k / 3) for k in range(31)]
+        )
+        measurement = client.fetch_measurement()
+        assert measurement is not None
+        start, end = measurement.start_pose, measurement.end_pose
+        assert start is not None and end is not None
+        assert (start.x, start.y, start.heading) == pytest.approx((1.0, 1.0, 0.5), abs=0.02)
+        assert (end.x, end.y, end.heading) == pytest.approx((1.3, 1.0, 0.8), abs=0.02)
+        view = client.fetch_arena()
+        area = server.service.config.arena.mating_area
+        assert view is not None and view.target == pytest.approx((area.x, area.y))
+        assert view.floor is not None and view.others == ((2.0, 1.5),)  # not itself
+    finally:
+        server.close()

@@ -29,7 +29,7 @@ from arena.server.api.validation import (
 )
 from arena.server.tracker import NoFixError, UnknownRobotError
 from arena.vision.pose_filter import Fix
-from firmware.tracking import DIRECTED_FIELD
+from firmware.tracking import DIRECTED_FIELD, POSES_FIELD
 
 MAX_FIXES_PER_BATCH = 10_000
 MAX_TRAIL_POINTS = 2000
@@ -92,7 +92,16 @@ def fitness(marker_text: str) -> Response:
                 else target + area.bearing_from(window.x, window.y)
             )
     report, directed = tracker.fitness(marker, target)
-    body: dict[str, Any] = {"marker": marker, **fitness_json(report), DIRECTED_FIELD: None}
+    start, end = tracker.poses(marker)
+    body: dict[str, Any] = {
+        "marker": marker,
+        **fitness_json(report),
+        DIRECTED_FIELD: None,
+        POSES_FIELD: {
+            "start": None if start is None else start.to_json(),
+            "end": None if end is None else end.to_json(),
+        },
+    }
     if directed is not None and target_deg is not None:
         body[DIRECTED_FIELD] = {**directed_json(directed, target_deg), "target_ref": reference}
     return jsonify(body)

@@ -22,7 +22,7 @@ def test_the_thesis_rules_are_table_5_3() -> None:
 
 def test_every_departure_has_its_reason() -> None:
     departures = {name: why for name, _, _, why in rows(STEERING) if why}
-    assert set(departures) == {"fitness", "reward memory", "operator help"}
+    assert set(departures) == {"navigation", "operator help"}
     assert all(len(why) > 30 for why in departures.values())
 
 

@@ -1,0 +1,229 @@
+"""A robot's windows when it heads for the LEDs: learn gaits, then walk them there.
+
+The robot first learns to walk as the thesis's robots did (its learner's windows, scored as
+the config says); every window it plays goes into its repertoire with the twist the arena
+measured. After `learn_windows` learning windows, and once some gait walks at least
+`walk_m_s`, it tries a few of its gaits backwards
+(`reversals` windows: a gait played backwards mostly walks and turns the other way, which
+gives a robot whose learned gaits all curve one way the other sense), then navigates: each
+window plays the planner's move towards the target (the mating area's centre, from GET
+/api/arena), round robots in the way. When `stall_s` of walking does not bring its estimated
+time to go down by a quarter of that time (a wall, a robot, gaits that do not do what they
+did), it learns for `relearn_windows` more windows and navigates again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from firmware.brains.spline import time_reversed
+from firmware.navigation.arena_view import ArenaView, Point
+from firmware.navigation.detour import aim
+from firmware.navigation.planner import PROGRESS_SHARE, PlannerSettings, plan, time_to_go
+from firmware.navigation.pose import Pose, Twist
+from firmware.navigation.repertoire import Repertoire
+
+WindowKind = Literal["learn", "try", "walk"]
+WINDOW_KINDS: tuple[WindowKind, ...] = ("learn", "try", "walk")
+
+
+@dataclass(frozen=True)
+class NavigationSettings:
+    """When to learn and when to navigate (simulated or real seconds, metres)."""
+
+    learn_windows: int = 20
+    relearn_windows: int = 10
+    stall_s: float = 600.0
+    reversals: int = 4  # gaits tried backwards after each learning phase
+    walk_m_s: float = 0.001  # a learning phase lasts until a gait walks this fast
+    capacity: int = 60
+    clearance_m: float = 0.4  # two robots' half-widths: closer to the way than this blocks it
+    planner: PlannerSettings = field(default_factory=PlannerSettings)
+
+
+@dataclass(frozen=True)
+class Playing:
+    """The window under way: a learner's proposal, a gait tried backwards, or gait `gait` of
+    the repertoire."""
+
+    kind: WindowKind
+    genome: dict[str, Any]
+    seconds: float
+    gait: int | None = None
+    expected: Pose | None = None  # where the planner expects a walk to end
+
+    def to_json(self) -> dict[str, Any]:
+        """Its checkpoint JSON."""
+        return {
+            "kind": self.kind,
+            "genome": self.genome,
+            "seconds": self.seconds,
+            "gait": self.gait,
+            "expected": None if self.expected is None else self.expected.to_json(),
+        }
+
+
+class Navigator:
+    """Chooses each window's gait and length; learns the gaits' twists from the arena."""
+
+    def __init__(self, settings: NavigationSettings, cycle_s: float, window_s: float) -> None:
+        self.settings = settings
+        self.cycle_s = cycle_s
+        self.window_s = window_s
+        self.target: Point | None = None  # floor (m); None until the arena says
+        self.floor: Point | None = None
+        self.others: tuple[Point, ...] = ()
+        self.aim: Point | None = None  # the target, or a waypoint round a robot in the way
+        self.repertoire = Repertoire(settings.capacity)
+        self.learn_left = settings.learn_windows
+        self.trials: list[dict[str, Any]] = []  # genomes to try (gaits played backwards)
+        self.best_to_go_s = math.inf  # the estimated time to go the last time it fell enough
+        self.since_best_s = 0.0
+        self.stalls = 0
+        self.playing: Playing | None = None
+
+    def see(self, arena: ArenaView) -> None:
+        """What the arena said at the last window's end."""
+        self.target, self.floor, self.others = arena.target, arena.floor, arena.others
+
+    def first(self, proposal: dict[str, Any]) -> Playing:
+        """The first window: the learner's first proposal (or the resumed window)."""
+        if self.playing is None:
+            self.playing = Playing("learn", proposal, self.window_s)
+        return self.playing
+
+    def finished(self, start: Pose | None, end: Pose | None, seconds: float) -> None:
+        """The window under way ended; the arena saw it go from `start` to `end`."""
+        playing = self.playing
+        if playing is None or start is None or end is None or not seconds > 0.0:
+            return
+        twist = Twist.between(start, end, seconds)
+        if playing.kind == "learn":
+            self.repertoire.add(playing.genome, twist, seconds)
+            if self.learn_left > 0:  # a learning phase's window (not one for want of a plan)
+                self.learn_left -= 1
+                if self.learn_left == 0 and not self._walks():
+                    self.learn_left = 1  # nothing walks yet: the phase goes on
+                if self.learn_left == 0:
+                    self._queue_reversals()
+        elif playing.kind == "try":
+            self.repertoire.add(playing.genome, twist, seconds, origin="reversed")
+        else:
+            assert playing.gait is not None
+            self.repertoire.update(playing.gait, twist, seconds)
+            if self.target is not None:
+                self._watch_progress(end, seconds)
+
+    def _walks(self) -> bool:
+        """Whether some gait walks at least `walk_m_s`."""
+        fastest = max((g.twist.speed_m_s for g in self.repertoire.gaits), default=0.0)
+        return fastest >= self.settings.walk_m_s
+
+    def _queue_reversals(self) -> None:
+        for index in self.repertoire.to_reverse(self.settings.reversals):
+            self.repertoire.mark_reversal_tried(index)
+            genome = self.repertoire.gaits[index].genome
+            if genome.get("kind") == "spline":
+                self.trials.append(time_reversed(genome))
+
+    def _watch_progress(self, end: Pose, seconds: float) -> None:
+        assert self.target is not None
+        to_go = time_to_go(self.repertoire, end, *self.target, self.settings.planner)
+        if to_go <= self.best_to_go_s - PROGRESS_SHARE * (self.since_best_s + seconds):
+            self.best_to_go_s, self.since_best_s = to_go, 0.0
+            return
+        self.since_best_s += seconds
+        if self.since_best_s >= self.settings.stall_s:
+            self.stalls += 1
+            self.learn_left = self.settings.relearn_windows
+            self.best_to_go_s, self.since_best_s = math.inf, 0.0
+
+    def next(self, pose: Pose | None, propose: Callable[[], dict[str, Any]]) -> Playing:
+        """The next window: learning while there are learning windows left (or nothing to
+        plan with), else the planner's move from `pose`."""
+        move = None
+        self.aim = None
+        if self.learn_left == 0 and self.trials:
+            self.playing = Playing("try", self.trials.pop(0), self.window_s)
+            return self.playing
+        if self.learn_left == 0 and pose is not None and self.target is not None:
+            s = self.settings
+            self.aim = aim((pose.x, pose.y), self.target, self.others, s.clearance_m, self.floor)
+            move = plan(
+                self.repertoire,
+                pose,
+                *self.aim,
+                self.cycle_s,
+                self.window_s,
+                self.settings.planner,
+            )
+        if move is None:
+            self.playing = Playing("learn", propose(), self.window_s)
+        else:
+            genome = self.repertoire.gaits[move.gait].genome
+            self.playing = Playing("walk", genome, move.seconds, move.gait, move.expected)
+        return self.playing
+
+    def state(self) -> dict[str, Any]:
+        """Everything needed to resume, as JSON."""
+        return {
+            "target": None if self.target is None else list(self.target),
+            "repertoire": self.repertoire.to_json(),
+            "learn_left": self.learn_left,
+            "trials": self.trials,
+            "best_to_go_s": None if math.isinf(self.best_to_go_s) else self.best_to_go_s,
+            "since_best_s": self.since_best_s,
+            "stalls": self.stalls,
+            "playing": None if self.playing is None else self.playing.to_json(),
+        }
+
+    def restore(self, state: dict[str, Any], where: str) -> None:
+        """Resume from `state()`'s JSON (ValueError naming the place when it is not one)."""
+        self.repertoire = Repertoire.from_json(
+            state.get("repertoire"), self.settings.capacity, f"{where}.repertoire"
+        )
+        target = state.get("target")
+        self.target = (
+            None if target is None else (_number(target, 0, where), _number(target, 1, where))
+        )
+        learn_left = state.get("learn_left")
+        if not isinstance(learn_left, int) or learn_left < 0:
+            raise ValueError(f"{where}.learn_left: expected an integer >= 0, got {learn_left!r}")
+        self.learn_left = learn_left
+        trials = state.get("trials", [])
+        if not isinstance(trials, list) or not all(isinstance(g, dict) for g in trials):
+            raise ValueError(f"{where}.trials: expected a list of brain genome objects")
+        self.trials = list(trials)
+        best = state.get("best_to_go_s")
+        self.best_to_go_s = math.inf if best is None else float(best)
+        self.since_best_s = float(state.get("since_best_s", 0.0))
+        self.stalls = int(state.get("stalls", 0))
+        playing = state.get("playing")
+        self.playing = None if playing is None else _playing(playing, f"{where}.playing")
+
+
+def _number(values: Any, index: int, where: str) -> float:
+    if not isinstance(values, list) or len(values) != 2:
+        raise ValueError(f"{where}.target: expected [x, y], got {values!r}")
+    value = values[index]
+    if not isinstance(value, int | float) or not math.isfinite(value):
+        raise ValueError(f"{where}.target[{index}]: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _playing(value: Any, where: str) -> Playing:
+    if not isinstance(value, dict) or value.get("kind") not in WINDOW_KINDS:
+        raise ValueError(f"{where}: expected a window of kind {', '.join(WINDOW_KINDS)}")
+    genome, seconds, gait = value.get("genome"), value.get("seconds"), value.get("gait")
+    if not isinstance(genome, dict):
+        raise ValueError(f"{where}.genome: expected a brain genome object")
+    if not isinstance(seconds, int | float) or not seconds > 0.0:
+        raise ValueError(f"{where}.seconds: expected a number > 0, got {seconds!r}")
+    if value["kind"] == "walk" and not isinstance(gait, int):
+        raise ValueError(f"{where}.gait: a walk needs its gait's index, got {gait!r}")
+    return Playing(
+        value["kind"], genome, float(seconds), gait, Pose.from_json(value.get("expected"))
+    )
