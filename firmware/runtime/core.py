@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from firmware.brains.base import Brain, SensorReadings
-from firmware.config import RobotConfig
+from firmware.config import ConfigError, RobotConfig
 from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
 from firmware.learning.fitness import FitnessWeights, light_gain, rlpower_reward
@@ -267,5 +267,8 @@ def navigator_of(
     )
     navigator = Navigator(settings, config.brain.gait_period_s, config.evaluation_time_s)
     if resumed is not None and resumed.navigation is not None:
-        navigator.restore(resumed.navigation, "checkpoint.navigation")
+        try:
+            navigator.restore(resumed.navigation, "checkpoint.navigation")
+        except ValueError as error:
+            raise ConfigError(f"{config.paths.checkpoint}: {error}") from None
     return navigator

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from firmware.brains.base import SensorReadings
-from firmware.config import NavigationConfig, RobotConfig, config_for_body
+from firmware.config import ConfigError, NavigationConfig, RobotConfig, config_for_body
 from firmware.navigation.arena_view import ArenaView
 from firmware.navigation.pose import Pose, Twist
 from firmware.runtime.checkpoint import load_checkpoint, save_checkpoint
@@ -94,3 +95,16 @@ def test_a_restarted_robot_resumes_its_repertoire_and_window(tmp_path: Path) -> 
     assert again.brain.step(0.0, 0.02, SensorReadings()).tolist() == pytest.approx(
         core.brain.step(0.0, 0.02, SensorReadings()).tolist()
     )
+
+
+def test_a_corrupt_navigation_state_is_refused_naming_the_checkpoint(tmp_path: Path) -> None:
+    config = _config(tmp_path)
+    core = RobotCore(config, make_learner(config))
+    evaluations, _ = _run(core, Floor(), 2)
+    checkpoint = evaluations[-1].checkpoint
+    assert checkpoint.navigation is not None
+    broken = {**checkpoint.navigation, "learn_left": -1}
+    save_checkpoint(config.paths.checkpoint, replace(checkpoint, navigation=broken))
+    resumed = load_checkpoint(config.paths.checkpoint, config.name, config.hinge_count)
+    with pytest.raises(ConfigError, match=r"cp\.json: checkpoint\.navigation\.learn_left"):
+        RobotCore(config, make_learner(config, resumed.learner if resumed else None), resumed)
