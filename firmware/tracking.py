@@ -17,7 +17,7 @@ from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PublicKey
 from firmware.credentials import Certificate, CertificateError, RobotKey, sign_request
 from firmware.name_resolution import BoundedResolver, is_address
 from firmware.navigation.arena_view import ArenaView
-from firmware.navigation.pose import Pose
+from firmware.navigation.pose import Pose, finite_fields
 
 # The arena server's HTTP port: `arena serve`'s default and the robots' default tracking URL
 # (one number, defined here because the robot's firmware cannot import the arena).
@@ -273,26 +273,23 @@ class TrackingClient:
         answer = self._request("GET", "/api/arena")
         if answer is None or not 200 <= answer[0] < 300:
             return None
-        body = answer[1] if isinstance(answer[1], Mapping) else {}
-        area = body.get("mating_area")
-        centre = Pose.from_json({**area, "heading": 0.0}) if isinstance(area, Mapping) else None
+        body = answer[1] if isinstance(answer[1], dict) else {}
+        centre = finite_fields(body.get("mating_area"), ("x", "y"))
         if centre is None:
             self.last_error = f"GET {self._url('/api/arena')}: no mating_area x, y: {answer[1]!r}"
             return None
-        size = Pose.from_json({"x": body.get("size_x"), "y": body.get("size_y"), "heading": 0})
-        floor = None if size is None else (size.x, size.y)
+        size = finite_fields(body, ("size_x", "size_y"))
+        floor = None if size is None else (size[0], size[1])
         others: list[tuple[float, float]] = []
         listed = self._request("GET", "/api/robots")
         if listed is not None and 200 <= listed[0] < 300 and isinstance(listed[1], Mapping):
             for robot in listed[1].get("robots") or []:
                 if not isinstance(robot, Mapping) or robot.get("marker") == self.marker_id:
                     continue
-                position = robot.get("position")
-                where = Pose.from_json(position)
-                age = position.get("age") if isinstance(position, Mapping) else None
-                if where is not None and isinstance(age, int | float) and age <= OTHERS_MAX_AGE_S:
-                    others.append((where.x, where.y))
-        return ArenaView((centre.x, centre.y), floor, tuple(others))
+                seen = finite_fields(robot.get("position"), ("x", "y", "age"))
+                if seen is not None and seen[2] <= OTHERS_MAX_AGE_S:
+                    others.append((seen[0], seen[1]))
+        return ArenaView((centre[0], centre[1]), floor, tuple(others))
 
     def fetch_measurement(self) -> WindowMeasurement | None:
         """The window's displacement, path length and duration (and its progress towards the

@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-Point = tuple[float, float]
+from firmware.navigation.arena_view import Point
+
 WAYPOINT_FACTOR = 1.5  # a waypoint this many clearances to the side of the robot in the way
 
 

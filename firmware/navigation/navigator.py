@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 from firmware.brains.spline import time_reversed
+from firmware.config import NavigationConfig
 from firmware.navigation.arena_view import ArenaView, Point
 from firmware.navigation.detour import aim
 from firmware.navigation.planner import PROGRESS_SHARE, PlannerSettings, plan, time_to_go
@@ -30,18 +31,10 @@ WindowKind = Literal["learn", "try", "walk"]
 WINDOW_KINDS: tuple[WindowKind, ...] = ("learn", "try", "walk")
 
 
-@dataclass(frozen=True)
-class NavigationSettings:
-    """When to learn and when to navigate (simulated or real seconds, metres)."""
-
-    learn_windows: int = 20
-    relearn_windows: int = 10
-    stall_s: float = 600.0
-    reversals: int = 4  # gaits tried backwards after each learning phase
-    walk_m_s: float = 0.001  # a learning phase lasts until a gait walks this fast
-    capacity: int = 60
-    clearance_m: float = 0.4  # two robots' half-widths: closer to the way than this blocks it
-    planner: PlannerSettings = field(default_factory=PlannerSettings)
+# At most this many gaits are kept; closer than CLEARANCE_M (two robots' half-widths) to the
+# straight way, another robot blocks it.
+CAPACITY = 60
+CLEARANCE_M = 0.4
 
 
 @dataclass(frozen=True)
@@ -69,15 +62,22 @@ class Playing:
 class Navigator:
     """Chooses each window's gait and length; learns the gaits' twists from the arena."""
 
-    def __init__(self, settings: NavigationSettings, cycle_s: float, window_s: float) -> None:
-        self.settings = settings
+    def __init__(
+        self,
+        settings: NavigationConfig,
+        cycle_s: float,
+        window_s: float,
+        planner: PlannerSettings | None = None,
+    ) -> None:
+        self.settings = settings  # robot.toml's [navigation]
+        self.planner = planner or PlannerSettings()
         self.cycle_s = cycle_s
         self.window_s = window_s
         self.target: Point | None = None  # floor (m); None until the arena says
         self.floor: Point | None = None
         self.others: tuple[Point, ...] = ()
         self.aim: Point | None = None  # the target, or a waypoint round a robot in the way
-        self.repertoire = Repertoire(settings.capacity)
+        self.repertoire = Repertoire(CAPACITY)
         self.learn_left = settings.learn_windows
         self.trials: list[dict[str, Any]] = []  # genomes to try (gaits played backwards)
         self.best_to_go_s = math.inf  # the estimated time to go the last time it fell enough
@@ -131,7 +131,7 @@ class Navigator:
 
     def _watch_progress(self, end: Pose, seconds: float) -> None:
         assert self.target is not None
-        to_go = time_to_go(self.repertoire, end, *self.target, self.settings.planner)
+        to_go = time_to_go(self.repertoire, end, *self.target, self.planner)
         if to_go <= self.best_to_go_s - PROGRESS_SHARE * (self.since_best_s + seconds):
             self.best_to_go_s, self.since_best_s = to_go, 0.0
             return
@@ -150,16 +150,8 @@ class Navigator:
             self.playing = Playing("try", self.trials.pop(0), self.window_s)
             return self.playing
         if self.learn_left == 0 and pose is not None and self.target is not None:
-            s = self.settings
-            self.aim = aim((pose.x, pose.y), self.target, self.others, s.clearance_m, self.floor)
-            move = plan(
-                self.repertoire,
-                pose,
-                *self.aim,
-                self.cycle_s,
-                self.window_s,
-                self.settings.planner,
-            )
+            self.aim = aim((pose.x, pose.y), self.target, self.others, CLEARANCE_M, self.floor)
+            move = plan(self.repertoire, pose, *self.aim, self.cycle_s, self.window_s, self.planner)
         if move is None:
             self.playing = Playing("learn", propose(), self.window_s)
         else:
@@ -183,7 +175,7 @@ class Navigator:
     def restore(self, state: dict[str, Any], where: str) -> None:
         """Resume from `state()`'s JSON (ValueError naming the place when it is not one)."""
         self.repertoire = Repertoire.from_json(
-            state.get("repertoire"), self.settings.capacity, f"{where}.repertoire"
+            state.get("repertoire"), CAPACITY, f"{where}.repertoire"
         )
         target = state.get("target")
         self.target = (

@@ -10,6 +10,18 @@ from typing import Any
 STRAIGHT_RAD = 1e-6
 
 
+def finite_fields(value: Any, names: tuple[str, ...]) -> tuple[float, ...] | None:
+    """The named fields of a JSON object as floats, or None unless all are finite numbers."""
+    if not isinstance(value, dict):
+        return None
+    numbers = [value.get(name) for name in names]
+    if not all(
+        isinstance(n, int | float) and not isinstance(n, bool) and math.isfinite(n) for n in numbers
+    ):
+        return None
+    return tuple(float(n) for n in numbers)  # type: ignore[arg-type]
+
+
 @dataclass(frozen=True, slots=True)
 class Pose:
     """Where a robot's marker is on the floor (m) and which way its +x points (rad, CCW)."""
@@ -25,16 +37,8 @@ class Pose:
     @classmethod
     def from_json(cls, value: Any) -> Pose | None:
         """A pose from {"x", "y", "heading"} (finite numbers), or None when it is not one."""
-        if not isinstance(value, dict):
-            return None
-        numbers = [value.get(k) for k in ("x", "y", "heading")]
-        if not all(
-            isinstance(n, int | float) and not isinstance(n, bool) and math.isfinite(n)
-            for n in numbers
-        ):
-            return None
-        x, y, heading = (float(n) for n in numbers)  # type: ignore[arg-type]
-        return cls(x, y, heading)
+        numbers = finite_fields(value, ("x", "y", "heading"))
+        return None if numbers is None else cls(*numbers)
 
     def bearing_to(self, x: float, y: float) -> float:
         """Direction of a floor point from here, in this pose's body frame (rad, (-pi, pi])."""

@@ -14,7 +14,7 @@ from firmware.hal.status_led import LifeLed
 from firmware.learning.base import Learner
 from firmware.learning.fitness import FitnessWeights, light_gain, rlpower_reward
 from firmware.life import LifeMachine, LifeSettings, LifeState
-from firmware.navigation.navigator import NavigationSettings, Navigator, WindowKind
+from firmware.navigation.navigator import Navigator, WindowKind
 from firmware.runtime.checkpoint import Checkpoint
 from firmware.runtime.learners import initial_genome, make_brain
 from firmware.tracking import WindowMeasurement, implausibility
@@ -218,16 +218,9 @@ class RobotCore:
         if navigator is None:
             genome = self.learner.ask()
         else:
-            start, end = (
-                (None, None)
-                if measurement is None
-                else (
-                    measurement.start_pose,
-                    measurement.end_pose,
-                )
-            )
-            if fitness is not None:  # a window the arena could not score says nothing
-                navigator.finished(start, end, self._window_s)
+            end = None if measurement is None else measurement.end_pose
+            if measurement is not None and fitness is not None:  # else it says nothing
+                navigator.finished(measurement.start_pose, end, self._window_s)
             playing = navigator.next(end, self.learner.ask)
             genome, self._window_s = playing.genome, playing.seconds
             self._half_window_s = 0.5 * self._window_s
@@ -255,17 +248,9 @@ def navigator_of(
 ) -> Navigator | None:
     """The config's navigator (resumed from the checkpoint), or None: no navigation, or no
     learner to make gaits with."""
-    nav = config.navigation
-    if nav.mode == "off" or learner is None:
+    if config.navigation.mode == "off" or learner is None:
         return None
-    settings = NavigationSettings(
-        learn_windows=nav.learn_windows,
-        relearn_windows=nav.relearn_windows,
-        stall_s=nav.stall_s,
-        reversals=nav.reversals,
-        walk_m_s=nav.walk_m_s,
-    )
-    navigator = Navigator(settings, config.brain.gait_period_s, config.evaluation_time_s)
+    navigator = Navigator(config.navigation, config.brain.gait_period_s, config.evaluation_time_s)
     if resumed is not None and resumed.navigation is not None:
         try:
             navigator.restore(resumed.navigation, "checkpoint.navigation")

@@ -117,9 +117,6 @@ NAVIGATION_REASON = (
 # Why each departure: what was measured (sim/README.md, "sim life", has the figures).
 REASONS = {
     "navigation": NAVIGATION_REASON,
-    "fitness": "eq. 5.3 rewards speed in any direction: learning online towards a target "
-    "3.35 m off, robots ended 0.72 m farther on average (2 of 6 runs closer), with the walk "
-    "towards it 0.42 m closer (5 of 6; bench/steering_bench.py)",
     "reward memory": "asked for on the command line",
     "operator help": "a robot on its side or back has its marker and photocell turned away, "
     "so it can be neither tracked nor made fertile (on the first twin, camera seed 1 failed "

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from firmware.brains.spline import SplinePolicy, time_reversed
+from firmware.config import NavigationConfig
 from firmware.navigation.arena_view import ArenaView
 from firmware.navigation.detour import aim
-from firmware.navigation.navigator import NavigationSettings, Navigator
+from firmware.navigation.navigator import Navigator
 from firmware.navigation.planner import PlannerSettings, plan, time_to_go
 from firmware.navigation.pose import Pose, Twist
 from firmware.navigation.repertoire import Repertoire
@@ -107,7 +108,7 @@ def test_replaying_a_gait_refines_its_twist_and_a_full_repertoire_drops_the_leas
 
 
 def test_the_navigator_learns_then_walks_and_relearns_when_stuck() -> None:
-    settings = NavigationSettings(learn_windows=2, relearn_windows=1, stall_s=60.0, reversals=0)
+    settings = NavigationConfig(learn_windows=2, relearn_windows=1, stall_s=60.0, reversals=0)
     navigator = Navigator(settings, 4.0, 30.0)
     proposals = iter([WALK, SPIN, {"kind": "spline", "name": "third"}])
     playing = navigator.first(next(proposals))
@@ -133,7 +134,7 @@ def test_the_navigator_learns_then_walks_and_relearns_when_stuck() -> None:
 
 
 def test_a_bad_navigation_state_names_its_place() -> None:
-    navigator = Navigator(NavigationSettings(), 4.0, 30.0)
+    navigator = Navigator(NavigationConfig(), 4.0, 30.0)
     state = navigator.state()
     state["repertoire"] = [{"genome": {}, "twist": [0.0, "x", 0.0], "plays": 1, "seconds": 30}]
     with pytest.raises(ValueError, match=r"checkpoint.navigation.repertoire\[0\].twist"):
@@ -151,7 +152,7 @@ def test_a_spline_played_backwards_is_the_same_curve_in_reverse_time() -> None:
 
 
 def test_after_learning_the_fastest_and_most_turning_gaits_are_tried_backwards() -> None:
-    settings = NavigationSettings(learn_windows=3, reversals=2)
+    settings = NavigationConfig(learn_windows=3, reversals=2)
     navigator = Navigator(settings, 4.0, 30.0)
     learned = [_spline(k) for k in range(4)]
     twists = [Twist(0.001, 0.0, 0.0), Twist(0.004, 0.0, 0.0), Twist(0.0, 0.0, -0.01)]
@@ -179,9 +180,7 @@ def _spline(k: int) -> dict[str, object]:
 
 
 def test_learning_goes_on_until_a_gait_walks() -> None:
-    navigator = Navigator(
-        NavigationSettings(learn_windows=1, reversals=0, walk_m_s=0.001), 4.0, 30.0
-    )
+    navigator = Navigator(NavigationConfig(learn_windows=1, reversals=0, walk_m_s=0.001), 4.0, 30.0)
     navigator.first(_spline(0))
     navigator.see(ArenaView((2.0, 0.0)))
     start = Pose(0.0, 0.0, 0.0)
