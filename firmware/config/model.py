@@ -242,7 +242,8 @@ class NavigationConfig:
     `reversals` of its gaits backwards, then walks
     the gaits it played, chosen by the arena's pose and the bearing to the mating area;
     `stall_s` of walking without getting on sends it back to learning for `relearn_windows`
-    windows.
+    windows. When the mating area lies in a direction none of its gaits walks, it learns a
+    gait for that heading for `heading_windows` windows, at most `headings` times (0: never).
     """
 
     mode: NavigationMode = declare(Choice.of(NavigationMode), "off")
@@ -251,6 +252,8 @@ class NavigationConfig:
     stall_s: float = declare(POSITIVE, 600.0)
     reversals: int = declare(Integer(low=0), 4)
     walk_m_s: float = declare(POSITIVE, 0.001)
+    headings: int = declare(Integer(low=0), 3)
+    heading_windows: int = declare(Integer(low=1), 10)
 
 
 @dataclass(frozen=True)

@@ -9,26 +9,34 @@ gives a robot whose learned gaits all curve one way the other sense), then navig
 window plays the planner's move towards the target (the mating area's centre, from GET
 /api/arena), round robots in the way. When `stall_s` of walking does not bring its estimated
 time to go down by a quarter of that time (a wall, a robot, gaits that do not do what they
-did), it learns for `relearn_windows` more windows and navigates again.
+did), it learns for `relearn_windows` more windows and navigates again. When the target lies
+in a direction its gaits cannot walk (headings.py: a body that walks along one axis and
+hardly turns), it learns a gait for that heading for `heading_windows` windows, at most
+`headings` times, with a learner of its own (the rewards are not the walking learner's).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from firmware.brains.spline import time_reversed
 from firmware.config import NavigationConfig
+from firmware.learning.base import Learner
 from firmware.navigation.arena_view import ArenaView, Point
 from firmware.navigation.detour import aim
+from firmware.navigation.headings import HeadingPhase, best_along, gap_bearing, heading_reward
 from firmware.navigation.planner import PROGRESS_SHARE, PlannerSettings, plan, time_to_go
 from firmware.navigation.pose import Pose, Twist
 from firmware.navigation.repertoire import Repertoire
 
-WindowKind = Literal["learn", "try", "walk"]
-WINDOW_KINDS: tuple[WindowKind, ...] = ("learn", "try", "walk")
+WindowKind = Literal["learn", "try", "walk", "head"]
+WINDOW_KINDS: tuple[WindowKind, ...] = ("learn", "try", "walk", "head")
+# A heading phase's learner: (the phase's number, its saved state or None for a new one,
+# the gait a new one starts from).
+HeadingLearners = Callable[[int, dict[str, Any] | None, dict[str, Any] | None], Learner]
 
 
 # At most this many gaits are kept; closer than CLEARANCE_M (two robots' half-widths) to the
@@ -39,8 +47,8 @@ CLEARANCE_M = 0.4
 
 @dataclass(frozen=True)
 class Playing:
-    """The window under way: a learner's proposal, a gait tried backwards, or gait `gait` of
-    the repertoire."""
+    """The window under way: a learner's proposal, a gait tried backwards, gait `gait` of the
+    repertoire, or a heading learner's proposal."""
 
     kind: WindowKind
     genome: dict[str, Any]
@@ -68,8 +76,10 @@ class Navigator:
         cycle_s: float,
         window_s: float,
         planner: PlannerSettings | None = None,
+        heading_learners: HeadingLearners | None = None,
     ) -> None:
         self.settings = settings  # robot.toml's [navigation]
+        self.heading_learners = heading_learners  # None: no heading phases
         self.planner = planner or PlannerSettings()
         self.cycle_s = cycle_s
         self.window_s = window_s
@@ -83,6 +93,9 @@ class Navigator:
         self.best_to_go_s = math.inf  # the estimated time to go the last time it fell enough
         self.since_best_s = 0.0
         self.stalls = 0
+        self.headings_left = settings.headings if heading_learners is not None else 0
+        self.heading: HeadingPhase | None = None  # the heading being learned
+        self._heading_learner: Learner | None = None
         self.playing: Playing | None = None
 
     def see(self, arena: ArenaView) -> None:
@@ -111,6 +124,9 @@ class Navigator:
                     self._queue_reversals()
         elif playing.kind == "try":
             self.repertoire.add(playing.genome, twist, seconds, origin="reversed")
+        elif playing.kind == "head":
+            self.repertoire.add(playing.genome, twist, seconds, origin="heading")
+            self._heading_told(start, end, seconds)
         else:
             assert playing.gait is not None
             self.repertoire.update(playing.gait, twist, seconds)
@@ -128,6 +144,39 @@ class Navigator:
             genome = self.repertoire.gaits[index].genome
             if genome.get("kind") == "spline":
                 self.trials.append(time_reversed(genome))
+
+    def _heading_told(self, start: Pose, end: Pose, seconds: float) -> None:
+        """A heading window's reward to its learner; at the phase's end, its best gait is
+        tried backwards too (it mostly walks the opposite heading)."""
+        phase, learner = self.heading, self._heading_learner
+        if phase is None or learner is None:
+            return
+        learner.tell(heading_reward(start, end, seconds, phase.bearing))
+        if phase.windows_left > 1:
+            self.heading = HeadingPhase(
+                phase.bearing, phase.windows_left - 1, phase.number, learner.state()
+            )
+            return
+        best = learner.best()
+        if best is not None and best[0].get("kind") == "spline":
+            self.trials.append(time_reversed(best[0]))
+        self.heading, self._heading_learner = None, None
+
+    def _start_heading(self, pose: Pose, x: float, y: float) -> bool:
+        """A heading phase towards (x, y) when it lies in a gap and phases are left."""
+        if self.headings_left == 0 or self.heading_learners is None:
+            return False
+        bearing = gap_bearing(self.repertoire, pose, x, y, self.planner)
+        if bearing is None:
+            return False
+        number = self.settings.headings - self.headings_left
+        self.headings_left -= 1
+        start = self.repertoire.gaits[best_along(self.repertoire, bearing)].genome
+        self._heading_learner = self.heading_learners(number, None, start)
+        self.heading = HeadingPhase(
+            bearing, self.settings.heading_windows, number, self._heading_learner.state()
+        )
+        return True
 
     def _watch_progress(self, end: Pose, seconds: float) -> None:
         assert self.target is not None
@@ -149,8 +198,15 @@ class Navigator:
         if self.learn_left == 0 and self.trials:
             self.playing = Playing("try", self.trials.pop(0), self.window_s)
             return self.playing
+        if self.learn_left == 0 and self._heading_learner is not None:
+            self.playing = Playing("head", self._heading_learner.ask(), self.window_s)
+            return self.playing
         if self.learn_left == 0 and pose is not None and self.target is not None:
             self.aim = aim((pose.x, pose.y), self.target, self.others, CLEARANCE_M, self.floor)
+            if self._start_heading(pose, *self.aim):
+                assert self._heading_learner is not None
+                self.playing = Playing("head", self._heading_learner.ask(), self.window_s)
+                return self.playing
             move = plan(self.repertoire, pose, *self.aim, self.cycle_s, self.window_s, self.planner)
         if move is None:
             self.playing = Playing("learn", propose(), self.window_s)
@@ -161,6 +217,9 @@ class Navigator:
 
     def state(self) -> dict[str, Any]:
         """Everything needed to resume, as JSON."""
+        heading = self.heading
+        if heading is not None and self._heading_learner is not None:
+            heading = replace(heading, learner=self._heading_learner.state())
         return {
             "target": None if self.target is None else list(self.target),
             "repertoire": self.repertoire.to_json(),
@@ -169,6 +228,8 @@ class Navigator:
             "best_to_go_s": None if math.isinf(self.best_to_go_s) else self.best_to_go_s,
             "since_best_s": self.since_best_s,
             "stalls": self.stalls,
+            "headings_left": self.headings_left,
+            "heading": None if heading is None else heading.to_json(),
             "playing": None if self.playing is None else self.playing.to_json(),
         }
 
@@ -193,6 +254,19 @@ class Navigator:
         self.best_to_go_s = math.inf if best is None else float(best)
         self.since_best_s = float(state.get("since_best_s", 0.0))
         self.stalls = int(state.get("stalls", 0))
+        headings_left = state.get("headings_left", self.headings_left)
+        if not isinstance(headings_left, int) or headings_left < 0:
+            raise ValueError(
+                f"{where}.headings_left: expected an integer >= 0, got {headings_left!r}"
+            )
+        self.headings_left = headings_left if self.heading_learners is not None else 0
+        heading = state.get("heading")
+        self.heading, self._heading_learner = None, None
+        if heading is not None and self.heading_learners is not None:
+            self.heading = HeadingPhase.from_json(heading, f"{where}.heading")
+            self._heading_learner = self.heading_learners(
+                self.heading.number, self.heading.learner, None
+            )
         playing = state.get("playing")
         self.playing = None if playing is None else _playing(playing, f"{where}.playing")
 

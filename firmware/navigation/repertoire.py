@@ -18,15 +18,15 @@ from firmware.navigation.pose import Twist
 MIN_UPDATE_WEIGHT = 1.0 / 3.0
 
 
-Origin = Literal["learned", "reversed"]
-ORIGINS: tuple[Origin, ...] = ("learned", "reversed")
+Origin = Literal["learned", "reversed", "heading"]
+ORIGINS: tuple[Origin, ...] = ("learned", "reversed", "heading")
 
 
 @dataclass(frozen=True)
 class Gait:
     """One played gait: its brain genome, measured twist, plays and seconds measured; where it
-    came from (a learning window, or a learned gait played backwards) and whether its
-    backwards version has been tried."""
+    came from (a learning window, a learned gait played backwards, or a heading phase's
+    window) and whether its backwards version has been tried."""
 
     genome: dict[str, Any]
     twist: Twist

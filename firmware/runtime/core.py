@@ -16,7 +16,7 @@ from firmware.learning.fitness import FitnessWeights, light_gain, rlpower_reward
 from firmware.life import LifeMachine, LifeSettings, LifeState
 from firmware.navigation.navigator import Navigator, WindowKind
 from firmware.runtime.checkpoint import Checkpoint
-from firmware.runtime.learners import initial_genome, make_brain
+from firmware.runtime.learners import heading_learner, initial_genome, make_brain
 from firmware.tracking import WindowMeasurement, implausibility
 
 # A window whose tracked duration is shorter than this fraction of the evaluation time was
@@ -250,7 +250,14 @@ def navigator_of(
     learner to make gaits with."""
     if config.navigation.mode == "off" or learner is None:
         return None
-    navigator = Navigator(config.navigation, config.brain.gait_period_s, config.evaluation_time_s)
+    navigator = Navigator(
+        config.navigation,
+        config.brain.gait_period_s,
+        config.evaluation_time_s,
+        heading_learners=lambda number, state, initial: heading_learner(
+            config, number, state, initial
+        ),
+    )
     if resumed is not None and resumed.navigation is not None:
         try:
             navigator.restore(resumed.navigation, "checkpoint.navigation")

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from firmware.brains.base import Brain
 from firmware.brains.cpg import CPGBrain
@@ -14,6 +17,7 @@ from firmware.learning.es import ESConfig, MuPlusOneES
 from firmware.learning.rlpower import RLPower, RLPowerConfig
 
 SPLINE_BRAIN_PARAMS = ("cache_size", "interpolate")
+HEADING_STREAM = 1  # heading learners' seeds: SeedSequence([learner seed, this, phase])
 DEFAULT_ES_SPLINE_SIZE = 10
 
 
@@ -63,8 +67,15 @@ def make_brain(config: RobotConfig, genome: dict[str, Any]) -> Brain:
     return brain
 
 
-def make_learner(config: RobotConfig, state: dict[str, Any] | None = None) -> Learner | None:
-    """The config's learner, fresh or resumed from `state`; None for `algorithm = "none"`."""
+def make_learner(
+    config: RobotConfig,
+    state: dict[str, Any] | None = None,
+    where: str = "checkpoint.learner",
+    initial: dict[str, Any] | None = None,
+) -> Learner | None:
+    """The config's learner, fresh or resumed from `state` (saved at `where`); None for
+    `algorithm = "none"`. A fresh RL PoWER learner starts from the spline genome `initial`
+    when given (the ES draws its own)."""
     learner = config.learner
     if learner.algorithm != "none" and config.brain.kind != "spline":
         raise ConfigError(
@@ -75,19 +86,18 @@ def make_learner(config: RobotConfig, state: dict[str, Any] | None = None) -> Le
         if learner.algorithm == "rlpower":
             settings = rlpower_config(learner.params, config.brain.gait_period_s)
             if state is not None:
-                resumed = RLPower.from_state(state, "checkpoint.learner")
+                resumed = RLPower.from_state(state, where)
                 if resumed.config != settings:
-                    raise ConfigError(
-                        "checkpoint.learner.config: differs from learner.params of the config"
-                    )
+                    raise ConfigError(f"{where}.config: differs from learner.params of the config")
                 return resumed
-            return RLPower(config.hinge_count, learner.seed, settings)
+            start = None if initial is None else SplinePolicy.from_json(initial, "initial gait")
+            return RLPower(config.hinge_count, learner.seed, settings, start)
         if learner.algorithm == "es":
             params = dict(learner.params)
             size = params.pop("spline_size", DEFAULT_ES_SPLINE_SIZE)
             settings_es = ESConfig.from_json(params, "learner.params")
             if state is not None:
-                return MuPlusOneES.from_state(state, where="checkpoint.learner")
+                return MuPlusOneES.from_state(state, where=where)
             return MuPlusOneES.for_splines(
                 config.hinge_count,
                 size,
@@ -100,6 +110,24 @@ def make_learner(config: RobotConfig, state: dict[str, Any] | None = None) -> Le
     except (TypeError, ValueError) as error:
         raise ConfigError(str(error)) from None
     return None
+
+
+def heading_learner(
+    config: RobotConfig,
+    number: int,
+    state: dict[str, Any] | None,
+    initial: dict[str, Any] | None = None,
+) -> Learner:
+    """The learner of the navigator's heading phase `number`: the config's learner with a
+    seed of its own, resumed from `state` or fresh from the gait `initial`."""
+    sequence = np.random.SeedSequence([config.learner.seed, HEADING_STREAM, number])
+    seed = int(sequence.generate_state(1)[0])
+    heading_config = replace(config, learner=replace(config.learner, seed=seed))
+    where = "checkpoint.navigation.heading.learner"
+    learner = make_learner(heading_config, state, where, initial)
+    if learner is None:
+        raise ConfigError("navigation.headings: heading phases need a learner")
+    return learner
 
 
 def initial_genome(config: RobotConfig, learner: Learner | None) -> dict[str, Any]:

@@ -77,7 +77,8 @@ class LifeRules:
             f"{1000 * nav.walk_m_s:g} mm/s), tries {nav.reversals} gaits backwards, then "
             f"walks its measured gaits towards the LEDs by the arena's pose (repertoire "
             f"planner; {nav.relearn_windows} more learning windows after {nav.stall_s:g} s "
-            "without getting on)"
+            f"without getting on; up to {nav.headings} times {nav.heading_windows} windows "
+            "learning a gait for a heading none of its gaits walks, ch. 6)"
         )
 
     def wait_text(self) -> str:

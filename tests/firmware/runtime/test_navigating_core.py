@@ -15,7 +15,7 @@ from firmware.navigation.arena_view import ArenaView
 from firmware.navigation.pose import Pose, Twist
 from firmware.runtime.checkpoint import load_checkpoint, save_checkpoint
 from firmware.runtime.core import Evaluation, RobotCore
-from firmware.runtime.learners import make_learner
+from firmware.runtime.learners import heading_learner, make_learner
 from firmware.tracking import WindowMeasurement
 from tests.firmware.zoo_bodies import spider
 
@@ -108,3 +108,28 @@ def test_a_corrupt_navigation_state_is_refused_naming_the_checkpoint(tmp_path: P
     resumed = load_checkpoint(config.paths.checkpoint, config.name, config.hinge_count)
     with pytest.raises(ConfigError, match=r"cp\.json: checkpoint\.navigation\.learn_left"):
         RobotCore(config, make_learner(config, resumed.learner if resumed else None), resumed)
+
+
+def test_a_heading_phase_has_its_own_seeded_learner_and_resumes_from_the_checkpoint(
+    tmp_path: Path,
+) -> None:
+    config = _config(tmp_path)
+    first, again = heading_learner(config, 0, None), heading_learner(config, 0, None)
+    assert first.ask() == again.ask()  # a seed of its own, the same every time
+    assert first.ask() != heading_learner(config, 1, None).ask()
+    walking = make_learner(config)
+    assert walking is not None and first.ask() != walking.ask()  # not the walking learner's
+    first.tell(1.0)
+    resumed = heading_learner(config, 0, json.loads(json.dumps(first.state())))
+    assert resumed.ask() == first.ask()
+    broken = {**first.state(), "config": {**first.state()["config"], "ranking_size": 3}}
+    with pytest.raises(ConfigError, match=r"checkpoint\.navigation\.heading\.learner"):
+        heading_learner(config, 0, broken)
+
+
+def test_a_new_heading_learner_starts_from_the_gait_it_is_given(tmp_path: Path) -> None:
+    config = _config(tmp_path)
+    gait = make_learner(config)
+    assert gait is not None
+    start = gait.ask()
+    assert heading_learner(config, 0, None, start).ask() == start
