@@ -4,10 +4,11 @@ The robot knows its pose (the arena's tracker) and, for each gait of its reperto
 it makes. A move is a gait played for a whole number of gait cycles (at least
 `min_cycles`, at most a window). The planner looks one move ahead: it predicts where each
 move ends (an arc of the gait's twist) and adds the move's time to an estimate of the time
-still needed from there, `time_to_go`: turn on the spot-ish with the best turning gait of the
-right sense until a walking gait points at the target, then walk it straight there, or walk a
-gait that points less than 90 degrees off at the speed it makes towards the target. Turning
-gaits and walking gaits need not be different gaits: a gait that walks in an arc does both.
+still needed from there, `time_to_go`: turn with a turning gait until a walking gait
+points at the target (charged for walking back what the turning gait walked), then walk it
+straight there, or walk a gait that points less than 90 degrees off at the speed it makes
+towards the target. Turning gaits and walking gaits need not be different gaits: a gait that
+walks in an arc does both.
 This is the greedy, one-step form of the repertoire-based planning of Cully & Mouret (2016,
 Evolutionary Computation 24(1)) and Chatzilygeroudis et al. (2018, Robotics and Autonomous
 Systems 100): a repertoire of measured behaviours chosen by where they take the robot.
@@ -25,6 +26,8 @@ from firmware.navigation.repertoire import Repertoire
 TIE_S = 1.0
 # A move must bring the estimated time to go down by at least this share of its own time.
 PROGRESS_SHARE = 0.25
+# The fastest turning gaits of each sense the estimate considers.
+TURNERS = 5
 
 
 @dataclass(frozen=True)
@@ -55,36 +58,48 @@ def time_to_go(
     repertoire: Repertoire, pose: Pose, x: float, y: float, settings: PlannerSettings
 ) -> float:
     """Estimated seconds from `pose` to (x, y): the best walking gait, after turning it to
-    face the point with the fastest turning gait of the shorter sense, or walked as it points
-    (at its speed's share towards the point); inf when no gait can get there."""
+    face the point with a turning gait of either sense, or walked as it points (at its
+    speed's share towards the point); inf when no gait can get there. A turning gait walks
+    too: the estimate charges the time to walk back what it walked while turning (as if it
+    had walked away), so turning at 0.1 deg/s while walking 2 mm/s is not taken for turning
+    on the spot."""
     gaits = repertoire.gaits
-    left = max((g.twist.turn_rad_s for g in gaits), default=0.0)
-    right = -min((g.twist.turn_rad_s for g in gaits), default=0.0)
+    least = settings.min_turn_rad_s
+    turners = [(g.twist.turn_rad_s, g.twist.speed_m_s) for g in gaits]
+    left = sorted(((r, v) for r, v in turners if r >= least), reverse=True)[:TURNERS]
+    right = sorted(((-r, v) for r, v in turners if -r >= least), reverse=True)[:TURNERS]
     distance = pose.distance_to(x, y)
     bearing = pose.bearing_to(x, y)
     best = math.inf
     for gait in gaits:
         twist = gait.twist
-        if twist.speed_m_s < settings.min_speed_m_s:
+        speed = twist.speed_m_s
+        if speed < settings.min_speed_m_s:
             continue
         turn = math.remainder(bearing - twist.direction, math.tau)  # CCW needed, (-pi, pi]
-        turning = _turn_time(turn, left, right, settings.min_turn_rad_s)
-        best = min(best, turning + distance / twist.speed_m_s)
-        towards = twist.speed_m_s * math.cos(turn)
+        turning = _turn_time(turn, left, right, speed)
+        best = min(best, turning + distance / speed)
+        towards = speed * math.cos(turn)
         if towards >= settings.min_speed_m_s:
             best = min(best, distance / towards)
     return best
 
 
-def _turn_time(turn: float, left: float, right: float, least: float) -> float:
-    """Seconds to turn by `turn` (rad, CCW) turning left at `left` or right at `right` rad/s
-    (a sense slower than `least` is not available; the other sense goes the long way)."""
+def _turn_time(
+    turn: float,
+    left: list[tuple[float, float]],
+    right: list[tuple[float, float]],
+    walk_m_s: float,
+) -> float:
+    """Seconds to turn by `turn` (rad, CCW) with one of the turners (rate rad/s, speed m/s)
+    of each sense, plus walking back at `walk_m_s` what the turner walked meanwhile (the
+    other sense goes the long way; inf when no gait turns)."""
     if turn == 0.0:
         return 0.0
     times = []
-    for rate, needed in ((left, turn % math.tau), (right, (-turn) % math.tau)):
-        if rate >= least:
-            times.append(needed / rate)
+    for turners, needed in ((left, turn % math.tau), (right, (-turn) % math.tau)):
+        for rate, speed in turners:
+            times.append(needed / rate * (1.0 + speed / walk_m_s))
     return min(times, default=math.inf)
 
 

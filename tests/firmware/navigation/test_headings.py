@@ -112,3 +112,22 @@ def test_a_bad_heading_phase_names_its_place() -> None:
     state["heading"] = {"bearing": "left", "windows_left": 1, "number": 0, "learner": {}}
     with pytest.raises(ValueError, match=r"checkpoint.navigation.heading.bearing"):
         navigator.restore(state, "checkpoint.navigation")
+
+
+def test_a_slow_turner_that_walks_away_meanwhile_does_not_close_the_gap() -> None:
+    # Seed 3's spider in the twin: gaits walking right (-95 deg) or left (88 deg), the
+    # fastest turning 0.11 deg/s while walking 2.1 mm/s; the LEDs at 159 deg.
+    repertoire = Repertoire(10)
+    repertoire.add(BACK, _polar(0.0021, -95.0, 0.11), 30.0)
+    repertoire.add(AHEAD, _polar(0.00344, 88.0, 0.0), 30.0)
+    pose = Pose(0.0, 0.0, 0.0)
+    target = (2.4 * math.cos(math.radians(159.0)), 2.4 * math.sin(math.radians(159.0)))
+    bearing = gap_bearing(repertoire, pose, *target, PlannerSettings())
+    assert bearing == pytest.approx(math.radians(159.0))
+
+
+def _polar(speed_m_s: float, direction_deg: float, turn_deg_s: float) -> Twist:
+    direction = math.radians(direction_deg)
+    return Twist(
+        speed_m_s * math.cos(direction), speed_m_s * math.sin(direction), math.radians(turn_deg_s)
+    )

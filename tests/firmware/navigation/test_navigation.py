@@ -199,3 +199,13 @@ def test_standing_still_is_not_a_move_while_some_move_gets_on() -> None:
         assert move is not None and move.gait != 2
         now = time_to_go(repertoire, pose, 0.0, 2.0, PlannerSettings())
         assert move.time_to_go_s <= now - 0.25 * move.seconds
+
+
+def test_a_gait_that_walks_while_it_turns_is_charged_for_the_walk_back() -> None:
+    repertoire = Repertoire(10)
+    repertoire.add(WALK, Twist(0.004, 0.0, 0.0), 30.0)
+    repertoire.add(SPIN, Twist(0.002, 0.0, math.radians(1.0)), 30.0)  # turns walking 2 mm/s
+    left = time_to_go(repertoire, Pose(0.0, 0.0, 0.0), 0.0, 1.0, PlannerSettings())
+    # 90 s of turning, 0.18 m walked meanwhile (45 s back at 4 mm/s), then 250 s there; the
+    # turner itself pointed at the target after a 90 deg turn is slower: 135 + 500 s.
+    assert left == pytest.approx(90.0 * (1.0 + 0.002 / 0.004) + 1.0 / 0.004)
