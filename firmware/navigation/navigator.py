@@ -153,9 +153,7 @@ class Navigator:
             return
         learner.tell(heading_reward(start, end, seconds, phase.bearing))
         if phase.windows_left > 1:
-            self.heading = HeadingPhase(
-                phase.bearing, phase.windows_left - 1, phase.number, learner.state()
-            )
+            self.heading = replace(phase, windows_left=phase.windows_left - 1)
             return
         best = learner.best()
         if best is not None and best[0].get("kind") == "spline":
