@@ -28,6 +28,8 @@ TIE_S = 1.0
 PROGRESS_SHARE = 0.25
 # The fastest turning gaits of each sense the estimate considers.
 TURNERS = 5
+# A walk on which the walking gait turns less than this (rad) counts as straight.
+DRIFT_FREE_RAD = math.radians(30.0)
 
 
 @dataclass(frozen=True)
@@ -62,7 +64,8 @@ def time_to_go(
     speed's share towards the point); inf when no gait can get there. A turning gait walks
     too: the estimate charges the time to walk back what it walked while turning (as if it
     had walked away), so turning at 0.1 deg/s while walking 2 mm/s is not taken for turning
-    on the spot."""
+    on the spot; and a walking gait turns too: a walk on which it would turn more than
+    DRIFT_FREE_RAD is charged for the turning of the other sense that holds its bearing."""
     gaits = repertoire.gaits
     least = settings.min_turn_rad_s
     turners = [(g.twist.turn_rad_s, g.twist.speed_m_s) for g in gaits]
@@ -78,11 +81,38 @@ def time_to_go(
             continue
         turn = math.remainder(bearing - twist.direction, math.tau)  # CCW needed, (-pi, pi]
         turning = _turn_time(turn, left, right, speed)
-        best = min(best, turning + distance / speed)
+        walk = distance / speed
+        best = min(best, turning + walk * _drift_factor(twist.turn_rad_s, walk, left, right, speed))
         towards = speed * math.cos(turn)
         if towards >= settings.min_speed_m_s:
-            best = min(best, distance / towards)
+            walk = distance / towards
+            best = min(best, walk * _drift_factor(twist.turn_rad_s, walk, left, right, speed))
     return best
+
+
+def _drift_factor(
+    turn_rad_s: float,
+    walk_s: float,
+    left: list[tuple[float, float]],
+    right: list[tuple[float, float]],
+    walk_m_s: float,
+) -> float:
+    """How much longer a walk of `walk_s` takes when the walking gait turns at `turn_rad_s`:
+    1 while it turns less than DRIFT_FREE_RAD on the way. Else the better of: interleaving a
+    turner of the other sense that undoes the drift (charged as in `_turn_time`), or walking
+    the arc (D = turn x walk_s of heading change covers the chord 2 sin(D/2)/D of its length;
+    inf from D = pi on: a gait that curves one way comes back round, it cannot get farther
+    than its circle's diameter)."""
+    drift = abs(turn_rad_s) * walk_s
+    if drift <= DRIFT_FREE_RAD:
+        return 1.0
+    arc = math.inf if drift >= math.pi else 0.5 * drift / math.sin(0.5 * drift)
+    undoers = right if turn_rad_s > 0.0 else left
+    undo = min(
+        (1.0 + abs(turn_rad_s) / rate * (1.0 + speed / walk_m_s) for rate, speed in undoers),
+        default=math.inf,
+    )
+    return min(arc, undo)
 
 
 def _turn_time(

@@ -131,3 +131,22 @@ def _polar(speed_m_s: float, direction_deg: float, turn_deg_s: float) -> Twist:
     return Twist(
         speed_m_s * math.cos(direction), speed_m_s * math.sin(direction), math.radians(turn_deg_s)
     )
+
+
+def test_gaits_that_all_curve_left_cannot_hold_a_bearing_to_the_right() -> None:
+    # Seed 3's gecko in the twin at 1.42 m from the LEDs, the LEDs 51 deg to its right: its
+    # walking gaits all curve left (radii 0.17 m and 0.75 m), so walking the first 10 deg
+    # off, or the second after a long way round, does not get it there.
+    repertoire = Repertoire(10)
+    repertoire.add(BACK, _polar(0.00222, -41.0, 0.76), 30.0)
+    repertoire.add(AHEAD, _polar(0.00301, -2.0, 0.23), 30.0)
+    pose, settings = Pose(0.0, 0.0, 0.0), PlannerSettings()
+    target = (1.42 * math.cos(math.radians(-51.0)), 1.42 * math.sin(math.radians(-51.0)))
+    assert gap_bearing(repertoire, pose, *target, settings) == pytest.approx(math.radians(-51.0))
+    # A gait that turns right (the relearning phase found one) holds the bearing: no gap.
+    repertoire.add(_spline_right(), _polar(0.0005, 0.0, -2.0), 30.0)
+    assert gap_bearing(repertoire, pose, *target, settings) is None
+
+
+def _spline_right() -> dict[str, Any]:
+    return {"kind": "spline", "period_s": 4.0, "points": [[0.5, 0.5, 0.5], [0.1, 0.9, 0.1]]}

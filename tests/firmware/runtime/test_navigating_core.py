@@ -39,7 +39,7 @@ class Floor:
     def twist(self, genome: dict[str, object]) -> Twist:
         key = json.dumps(genome, sort_keys=True)
         angle = self.directions.setdefault(key, math.radians(40.0 * len(self.directions)))
-        return Twist(0.004 * math.cos(angle), 0.004 * math.sin(angle), math.radians(0.5))
+        return Twist(0.004 * math.cos(angle), 0.004 * math.sin(angle), math.radians(0.05))
 
     def window(self, genome: dict[str, object], seconds: float) -> WindowMeasurement:
         start, self.pose = self.pose, self.pose.moved(self.twist(genome), seconds)
