@@ -113,7 +113,7 @@ NAVIGATION_REASON = (
     "only by choosing gaits by where they take it: learning in every window with eq. 5.3, 2 "
     "of 8 parents reached the LEDs in an hour (sim life --thesis-settings --seeds 1-4); "
     "with the walk towards the LEDs as the reward, 11 of 20 (sim life --seeds 1-10); with "
-    "this navigation, 16 of 20 before heading phases and 19 of 20 with them (the same sweep; "
+    "this navigation, 20 of 20 (16 of 20 before it learned headings; the same sweep; "
     "firmware/navigation/README.md)"
 )
 # Why each departure: what was measured (sim/README.md, "sim life", has the figures).
