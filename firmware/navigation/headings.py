@@ -13,7 +13,7 @@ rewards >= 0).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 from firmware.navigation.planner import PlannerSettings, time_to_go
@@ -62,22 +62,16 @@ def best_along(repertoire: Repertoire, bearing: float) -> int:
 
 @dataclass(frozen=True)
 class HeadingPhase:
-    """A heading being learned: its bearing in the robot's frame (rad), the windows left,
-    the number of the phase (its learner's seed offset) and its learner's state."""
+    """A heading being learned: its bearing in the robot's frame (rad), the windows left and
+    the number of the phase (its learner's seed offset). Its learner is the navigator's."""
 
     bearing: float
     windows_left: int
     number: int
-    learner: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:
         """Its checkpoint JSON."""
-        return {
-            "bearing": self.bearing,
-            "windows_left": self.windows_left,
-            "number": self.number,
-            "learner": self.learner,
-        }
+        return asdict(self)
 
     @classmethod
     def from_json(cls, value: Any, where: str) -> HeadingPhase:
@@ -90,8 +84,5 @@ class HeadingPhase:
         for name, count in (("windows_left", left), ("number", number)):
             if not isinstance(count, int) or count < 0:
                 raise ValueError(f"{where}.{name}: expected an integer >= 0, got {count!r}")
-        learner = value.get("learner")
-        if not isinstance(learner, dict):
-            raise ValueError(f"{where}.learner: expected a learner state object")
         assert isinstance(left, int) and isinstance(number, int)
-        return cls(float(bearing), left, number, learner)
+        return cls(float(bearing), left, number)

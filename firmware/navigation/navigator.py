@@ -171,9 +171,7 @@ class Navigator:
         self.headings_left -= 1
         start = self.repertoire.gaits[best_along(self.repertoire, bearing)].genome
         self._heading_learner = self.heading_learners(number, None, start)
-        self.heading = HeadingPhase(
-            bearing, self.settings.heading_windows, number, self._heading_learner.state()
-        )
+        self.heading = HeadingPhase(bearing, self.settings.heading_windows, number)
         return True
 
     def _watch_progress(self, end: Pose, seconds: float) -> None:
@@ -196,17 +194,16 @@ class Navigator:
         if self.learn_left == 0 and self.trials:
             self.playing = Playing("try", self.trials.pop(0), self.window_s)
             return self.playing
+        planning = self.learn_left == 0 and self._heading_learner is None
+        if planning and pose is not None and self.target is not None:
+            self.aim = aim((pose.x, pose.y), self.target, self.others, CLEARANCE_M, self.floor)
+            if not self._start_heading(pose, *self.aim):
+                move = plan(
+                    self.repertoire, pose, *self.aim, self.cycle_s, self.window_s, self.planner
+                )
         if self.learn_left == 0 and self._heading_learner is not None:
             self.playing = Playing("head", self._heading_learner.ask(), self.window_s)
-            return self.playing
-        if self.learn_left == 0 and pose is not None and self.target is not None:
-            self.aim = aim((pose.x, pose.y), self.target, self.others, CLEARANCE_M, self.floor)
-            if self._start_heading(pose, *self.aim):
-                assert self._heading_learner is not None
-                self.playing = Playing("head", self._heading_learner.ask(), self.window_s)
-                return self.playing
-            move = plan(self.repertoire, pose, *self.aim, self.cycle_s, self.window_s, self.planner)
-        if move is None:
+        elif move is None:
             self.playing = Playing("learn", propose(), self.window_s)
         else:
             genome = self.repertoire.gaits[move.gait].genome
@@ -215,9 +212,9 @@ class Navigator:
 
     def state(self) -> dict[str, Any]:
         """Everything needed to resume, as JSON."""
-        heading = self.heading
-        if heading is not None and self._heading_learner is not None:
-            heading = replace(heading, learner=self._heading_learner.state())
+        heading = None
+        if self.heading is not None and self._heading_learner is not None:
+            heading = {**self.heading.to_json(), "learner": self._heading_learner.state()}
         return {
             "target": None if self.target is None else list(self.target),
             "repertoire": self.repertoire.to_json(),
@@ -227,7 +224,7 @@ class Navigator:
             "since_best_s": self.since_best_s,
             "stalls": self.stalls,
             "headings_left": self.headings_left,
-            "heading": None if heading is None else heading.to_json(),
+            "heading": heading,
             "playing": None if self.playing is None else self.playing.to_json(),
         }
 
@@ -262,9 +259,10 @@ class Navigator:
         self.heading, self._heading_learner = None, None
         if heading is not None and self.heading_learners is not None:
             self.heading = HeadingPhase.from_json(heading, f"{where}.heading")
-            self._heading_learner = self.heading_learners(
-                self.heading.number, self.heading.learner, None
-            )
+            learner = heading.get("learner")
+            if not isinstance(learner, dict):
+                raise ValueError(f"{where}.heading.learner: expected a learner state object")
+            self._heading_learner = self.heading_learners(self.heading.number, learner, None)
         playing = state.get("playing")
         self.playing = None if playing is None else _playing(playing, f"{where}.playing")
 
