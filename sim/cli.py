@@ -447,9 +447,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fidelity.set_defaults(func=cmd_fidelity)
 
-    from sim.study.backends import BACKENDS
     from sim.study.export import FORMATS
-    from sim.study.registry import STUDY_NAMES
+    from sim.study.names import BACKENDS, STUDY_NAMES
 
     study = sub.add_parser(
         "study",

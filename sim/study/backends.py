@@ -16,10 +16,10 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
 
+from sim.study.names import BACKENDS
 from sim.study.registry import execute
 from sim.study.tasks import Task, TaskResult
 
-BACKENDS = ("local", "ray")
 WORKER_NICENESS = "RAY_worker_niceness"  # read by the raylet Ray starts
 
 

@@ -7,6 +7,7 @@ from typing import Any
 
 from sim.study.directed import STUDY as DIRECTED
 from sim.study.lamarck import STUDY as LAMARCK
+from sim.study.names import STUDY_NAMES
 from sim.study.online_offline import STUDY as ONLINE_OFFLINE
 from sim.study.protocol import Study
 from sim.study.rlpower import STUDY as RLPOWER
@@ -16,7 +17,8 @@ from sim.study.tasks import Task, TaskResult
 STUDIES: dict[str, Study[Any]] = {
     study.name: study for study in (RLPOWER, ONLINE_OFFLINE, DIRECTED, SWAP, LAMARCK)
 }
-STUDY_NAMES = tuple(STUDIES)
+if tuple(STUDIES) != STUDY_NAMES:
+    raise RuntimeError(f"sim.study.names lists {STUDY_NAMES}, the registry has {tuple(STUDIES)}")
 
 
 def study_named(name: str) -> Study[Any]:
