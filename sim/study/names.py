@@ -7,5 +7,5 @@ the parser takes the names from here and sim.study.registry checks they match it
 
 from __future__ import annotations
 
-STUDY_NAMES = ("rlpower", "online_offline", "directed", "swap", "lamarck")
+STUDY_NAMES = ("rlpower", "online-offline", "directed", "swap", "lamarck")
 BACKENDS = ("local", "ray")
