@@ -101,7 +101,9 @@ class UdpTransport:
         self.opener = EnvelopeOpener(authority)
         self.targets = list(targets)
         self.guard = ReplayGuard(replay_window_s)
-        self._wall = wall_clock
+        # Of the signatures' times, the replay window and certificate expiry (the twin: the
+        # run's simulated wall clock, so a message's age does not depend on the machine's speed).
+        self.wall_clock = wall_clock
         self.drop_probability = drop_probability
         self.duplicate_probability = duplicate_probability
         self._rng = rng if rng is not None else np.random.default_rng()
@@ -132,7 +134,7 @@ class UdpTransport:
         if self.certificate is None:
             self.rejected["no_certificate"] += 1
             return
-        data = encode(seal(self.key, self.certificate, message.to_json(), self._wall()))
+        data = encode(seal(self.key, self.certificate, message.to_json(), self.wall_clock()))
         for target in self.targets:
             try:
                 self.sock.sendto(data, target)
@@ -189,7 +191,7 @@ class UdpTransport:
 
     def _accept(self, data: bytes) -> Message | None:
         try:
-            now = self._wall()
+            now = self.wall_clock()
             opened = self.opener.open(decode(data), now)
             self.guard.check(opened.t, opened.nonce, now)
             message = message_from_json(opened.body)

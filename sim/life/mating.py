@@ -7,6 +7,15 @@ handshake, mate selection, events, and its `_upload` to the arena's mating serve
 retries) and only replaces the thread: `step(now)` does one pass of the round's loop at the
 simulation time `now`, once per control tick (the firmware's 20 ms step). The firmware's own
 `mating_step` (firmware.runtime.service) then drives it from the life state unchanged.
+
+The transport's clocks all count simulation time: its read budget and per-sender rates, and
+its wall clock (the signatures' times, the 30 s replay window, certificate expiry), which is
+the run's epoch plus the simulation time. With the real wall clock a robot that starts a
+round judged the hellos waiting in its socket by their real age, so which it accepted
+depended on how fast the machine ran the twin (seed 7: the spider's first round accepted 50
+of them in one run and 24 in another at the same simulation time, and the parents agreed at
+1355.50 s in some runs and 1355.14 s in others). The epoch is a whole second shared by the
+run's robots, so message ages are differences of simulation times, rounded alike in every run.
 """
 
 from __future__ import annotations
@@ -31,12 +40,14 @@ class SimTimeMatingAgent(MatingAgent):
         logger: logging.Logger,
         credentials: MatingCredentials,
         seed: int,
+        wall_epoch: int,
     ) -> None:
         super().__init__(config, genome, logger, credentials, seed=seed)
         self.now = 0.0
-        # The transport's read budget and per-sender rates count simulation seconds here, so
-        # how fast the machine runs the twin cannot change which messages are read.
+        # Simulation seconds for every clock of the transport, so how fast the machine runs
+        # the twin cannot change which messages are read or accepted.
         self.transport.clock = lambda: self.now
+        self.transport.wall_clock = lambda: wall_epoch + self.now
         self._handshake: Handshake | None = None
         self._snapshot = Snapshot()
         self._told = False

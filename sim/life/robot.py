@@ -148,6 +148,7 @@ class TwinRobot:
         born_s: float,
         mating_seed: int,
         narrator: Narrator,
+        wall_epoch: int,
     ) -> None:
         self.name = config.name
         self.genome = genome
@@ -168,7 +169,9 @@ class TwinRobot:
         credentials = fetched_credentials(
             tracking_client(config, key), key, config.arena_public_key, lambda: world.time
         )
-        self.agent = SimTimeMatingAgent(config, genome, self.logger, credentials, mating_seed)
+        self.agent = SimTimeMatingAgent(
+            config, genome, self.logger, credentials, mating_seed, wall_epoch
+        )
         self.evaluations: list[EvaluationPoint] = []
         self.state = ""
         self.states: list[tuple[float, str]] = []  # (sim t, life state) at every change

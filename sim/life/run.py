@@ -134,6 +134,9 @@ class LifeRun:
         self.robots: list[TwinRobot] = []
         self.child_moved_m: float | None = None
         self.started = time.monotonic()
+        # The robots' simulated wall clock is this whole second plus the simulation time
+        # (sim.life.mating): their messages' ages are simulation time.
+        self.wall_epoch = math.floor(time.time())
         self.child: dict[str, Any] | None = None
         self.child_pack: Path | None = None
         self.child_robot: TwinRobot | None = None
@@ -206,6 +209,7 @@ class LifeRun:
             world.time,
             self.options.seed * 100 + marker,
             self,
+            self.wall_epoch,
         )
         self.event(
             world.time,
@@ -305,6 +309,7 @@ class LifeRun:
             t,
             self.options.seed * 100 + 99,
             self,
+            self.wall_epoch,
         )
         self.event(
             t,
