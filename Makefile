@@ -77,7 +77,7 @@ test-stress: $(STAMP) $(CHROMIUM) $(SLIC3R) $(KICAD_CLI) $(PI_ROOT) revolve2-ven
 
 # The life cycle in the twin (python -m sim life), see README.md: overhead camera frames
 # through the arena's ArUco pipeline, seed 2, the parents starting about 1 m from the LEDs
-# (from the far start 6 of 10 seeds make a child within the hour: sim/README.md). README.md quotes
+# (from the far start 10 of 10 seeds make a child within the hour: sim/README.md). README.md quotes
 # its figures: `make docs-check` re-runs it and compares, `make docs-update` rewrites them.
 demo: $(STAMP)
 	$(PY) -m sim life --seed 2 --start near --out demo-out
