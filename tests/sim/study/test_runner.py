@@ -11,7 +11,8 @@ from sim.cli import main
 from sim.study.config import StudyConfigError, config_path, load_scale, task_seed
 from sim.study.export import store_tables
 from sim.study.export_columns import without_unit
-from sim.study.registry import STUDY_NAMES, study_named
+from sim.study.names import STUDY_NAMES
+from sim.study.registry import study_named
 from sim.study.rlpower.params import parse_params as parse_rlpower
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
