@@ -268,7 +268,10 @@ def cmd_stability(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    """Run (or continue) a thesis study; exit status 2 while tasks are left (--max-tasks)."""
+    """Run (or continue) a thesis study; exit status 2 while tasks are left (--max-tasks).
+
+    With --interim nothing runs: the report of the runs finished so far goes to OUT/interim.
+    """
     from sim.study.runner import run_study
 
     command = f"python -m sim study {args.name} --scale {args.scale}"
@@ -281,6 +284,14 @@ def cmd_study(args: argparse.Namespace) -> int:
     ):
         if value is not None:
             command += f" {flag} {value}"
+    if args.interim:
+        from sim.study.interim import interim_report
+
+        config = Path(args.config) if args.config else None
+        out = Path(args.out) if args.out else None
+        report = interim_report(args.name, args.scale, out, config, command + " --interim")
+        print(f"interim report {report}")
+        return 0
     outcome = run_study(
         args.name,
         args.scale,
@@ -473,6 +484,11 @@ def build_parser() -> argparse.ArgumentParser:
         )
         one.add_argument("--max-tasks", type=positive_count, help="stop after this many new tasks")
         one.add_argument("--config", help="another config file for the study")
+        one.add_argument(
+            "--interim",
+            action="store_true",
+            help="run nothing: write the report of the runs finished so far to OUT/interim",
+        )
         one.set_defaults(func=cmd_study)
     export = studies.add_parser(
         "export", help="a results store as CSV or Parquet tables (tasks, one per record kind)"

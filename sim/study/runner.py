@@ -71,7 +71,7 @@ def run_study(
         runner = None
         try:
             for round_number in itertools.count():
-                tasks = _known_tasks(definition, params, results)
+                tasks = known_tasks(definition, params, results)
                 pending = [t for t in tasks if t.task_id not in results]
                 done = len(tasks) - len(pending)
                 if max_tasks is not None:
@@ -128,7 +128,7 @@ def run_study(
     return StudyOutcome(database, report, len(tasks), resumed, new, complete)
 
 
-def _known_tasks(definition: Study[Any], params: Any, results: dict[str, TaskResult]) -> list[Task]:
+def known_tasks(definition: Study[Any], params: Any, results: dict[str, TaskResult]) -> list[Task]:
     """The study's tasks, plus the follow-up tasks its finished results make possible."""
     tasks = definition.tasks(params)
     known = {t.task_id for t in tasks}
