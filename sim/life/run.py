@@ -287,6 +287,9 @@ class LifeRun:
         folder.mkdir(parents=True, exist_ok=True)
         genome_path = folder / "genome.json"
         genome_path.write_text(write_json(genome))
+        ports["child"] = free_udp_ports(1)[0]
+        for parent in self.robots:  # the newborn joins the robots' network
+            parent.agent.transport.targets.append(("127.0.0.1", ports["child"]))
         config = life_config(
             pack_config,
             arena.url,
@@ -336,8 +339,11 @@ class LifeRun:
         self._clear_previous_run()
         (self.out / EVENTS_FILE).write_text("")
         keys = ArenaKeys.generate()
-        ports_list = free_udp_ports(3)
-        ports = {PARENTS[0]: ports_list[0], PARENTS[1]: ports_list[1], "child": ports_list[2]}
+        # Each robot's UDP port is found free just before its transport binds it (the child's
+        # at its birth): a port found at the start and bound minutes later could be taken
+        # meanwhile, by another run of a sweep too, and the transports bind with SO_REUSEPORT,
+        # so the two runs would silently share its datagrams.
+        ports = dict(zip(PARENTS, free_udp_ports(len(PARENTS)), strict=True))
         markers = {name: i + 1 for i, name in enumerate(PARENTS)}
         light = life_light()
         with ArenaProcess(self.out / "arena", keys, [(m, n) for n, m in markers.items()]) as arena:
