@@ -16,6 +16,7 @@ from sim.life.mating import SimTimeMatingAgent
 from tests.arena.mating_helpers import KEYS, mating_config
 from tests.arena.server_fixtures import fertile
 from tests.firmware.mating.test_agents import free_udp_ports, robot_config
+from tests.waiting import SAFETY_TIMEOUT_S
 
 
 def test_a_hello_older_than_the_replay_window_in_simulation_time_is_rejected(
@@ -51,7 +52,10 @@ def test_a_hello_older_than_the_replay_window_in_simulation_time_is_rejected(
         assert sender.transport.sent == 2
         reader.now = 31.0
         assert reader.begin_round(Snapshot(fitness=1.0))
-        reader.step(31.0)
+        deadline = time.monotonic() + SAFETY_TIMEOUT_S  # loopback delivery, however busy
+        while reader.transport.received + reader.transport.rejected["ReplayError"] < 2:
+            assert time.monotonic() < deadline, dict(reader.transport.rejected)
+            reader.step(31.0)
         assert reader.transport.rejected["ReplayError"] == 1
         assert reader.transport.received == 1
     finally:
