@@ -14,9 +14,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from sim.study.config import config_path, load_scale
-from sim.study.registry import study_named
-from sim.study.runner import DEFAULT_OUT, known_tasks
+from sim.study.runner import known_tasks, load_study
 from sim.study.store import ResultStore
 from sim.study.tasks import TaskResult
 
@@ -46,14 +44,16 @@ def interim_report(
     ValueError (naming the study or the store) when the study has no runs, the store does
     not exist, or not even the first run is complete.
     """
-    definition = study_named(study)
-    path = config_file if config_file is not None else config_path(study)
-    params: Any = definition.parse(load_scale(path, study, scale))
+    loaded = load_study(study, scale, out, config_file)
+    definition, params, folder, database = (
+        loaded.definition,
+        loaded.params,
+        loaded.folder,
+        loaded.database,
+    )
     fields = dataclasses.fields(params) if dataclasses.is_dataclass(params) else ()
     if "runs" not in {f.name for f in fields}:
         raise ValueError(f"study {study}: its tasks are not made in runs, so it has no interim")
-    folder = out if out is not None else DEFAULT_OUT / f"{study}-{scale}"
-    database = folder / "results.sqlite"
     if not database.is_file():
         raise ValueError(f"{database}: no results store (run the study first)")
     with ResultStore(database, study, scale, definition.params_json(params)) as store:

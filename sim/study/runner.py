@@ -37,6 +37,30 @@ class StudyOutcome:
     complete: bool
 
 
+@dataclass(frozen=True)
+class LoadedStudy:
+    """A study's definition, its parsed scale and the folder of its results."""
+
+    definition: Study[Any]
+    params: Any
+    folder: Path
+
+    @property
+    def database(self) -> Path:
+        return self.folder / "results.sqlite"
+
+
+def load_study(
+    study: str, scale: str, out: Path | None = None, config_file: Path | None = None
+) -> LoadedStudy:
+    """Look up a study, parse its scale from the config (or `config_file`), place its folder."""
+    definition = study_named(study)
+    path = config_file if config_file is not None else config_path(study)
+    params = definition.parse(load_scale(path, study, scale))
+    folder = out if out is not None else DEFAULT_OUT / f"{study}-{scale}"
+    return LoadedStudy(definition, params, folder)
+
+
 def _clock(seconds: float) -> str:
     minutes, secs = divmod(round(seconds), 60)
     hours, minutes = divmod(minutes, 60)
@@ -58,11 +82,13 @@ def run_study(
     """Run (or continue) a study at a scale; write the report when every task is done."""
     if progress is None:
         progress = sys.stderr
-    definition = study_named(study)
-    path = config_file if config_file is not None else config_path(study)
-    params = definition.parse(load_scale(path, study, scale))
-    folder = out if out is not None else DEFAULT_OUT / f"{study}-{scale}"
-    database = folder / "results.sqlite"
+    loaded = load_study(study, scale, out, config_file)
+    definition, params, folder, database = (
+        loaded.definition,
+        loaded.params,
+        loaded.folder,
+        loaded.database,
+    )
     label = f"[{study} {scale}]"
     with ResultStore(database, study, scale, definition.params_json(params)) as store:
         results: dict[str, TaskResult] = store.results()
