@@ -48,9 +48,9 @@ def plausibility_fields(figures: Plausibility | None) -> dict[str, float | None]
 
 
 def servo_summary(name: str) -> str:
-    """`name`: the first line of its model's description (for reports)."""
+    """`name`: the first line of its model's description, without its full stop (for reports)."""
     doc = (type(servo_model(name)).__doc__ or "").strip().splitlines()
-    return f"`{name}`: {doc[0]}" if doc else f"`{name}`"
+    return f"`{name}`: {doc[0].rstrip('.')}" if doc else f"`{name}`"
 
 
 @dataclass(frozen=True)

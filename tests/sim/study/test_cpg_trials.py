@@ -19,8 +19,10 @@ from sim.study.cpg_trials import (
     learn_cpg,
     online_fitness,
     run_trial,
+    servo_summary,
     speed_fitness,
 )
+from sim.world.servo_models import SERVO_MODELS
 
 SHORT = TrialSettings(evaluation_s=2.0, settle_s=0.5)
 
@@ -104,3 +106,12 @@ def test_learning_records_every_evaluation_and_keeps_the_best() -> None:
     assert all(_sane(r) for r in run.records)  # every evaluation's plausibility figures
     replay = cpg_trial(body, CPPN.from_json(run.best_cppn), SHORT)
     assert speed_fitness(replay) == pytest.approx(run.best_fitness)
+
+
+@pytest.mark.parametrize("name", sorted(SERVO_MODELS))
+def test_servo_summary_names_the_model_in_one_clause(name: str) -> None:
+    """Reports write "Servo model: {summary}. Gait: ...", so a summary has no full stop."""
+    summary = servo_summary(name)
+    assert summary.startswith(f"`{name}`: ")
+    assert len(summary) > len(name) + 6
+    assert not summary.endswith(".")
