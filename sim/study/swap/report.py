@@ -180,7 +180,8 @@ def _table_7_1(params: SwapParams, data: _Groups) -> Section:
         + [f"{TABLE_7_1[g]['d'] / TABLE_7_1[g]['delta']:.2f}" for g in groups],
     ]
     without = {g: valid_sigmas(mats[g], valid[g]) for g in groups}
-    if any(not valid[g].all() for g in groups):
+    any_invalid = any(not valid[g].all() for g in groups)
+    if any_invalid:
         rows += [
             ["sigma_delta without invalid trials"]
             + [f"{without[g][0]:.3f}" for g in groups]
@@ -194,9 +195,13 @@ def _table_7_1(params: SwapParams, data: _Groups) -> Section:
         "25 robots per group. sigma_delta_i is the population standard deviation over the N "
         "brains j of delta_ij = f_ij - f_ii for body i (j = i included, mu = 1/N sum_j, §7.3), "
         "sigma_d_i over the N bodies for brain i; the table averages them over i. A larger "
-        "sigma_d means a brain's result depends more on the body it drives. A trial whose "
-        "physics fails (see the end) counts as speed 0, as in learning; the last rows leave "
-        "those pairings out."
+        "sigma_d means a brain's result depends more on the body it drives. "
+        + (
+            "A trial whose physics fails (see the end) counts as speed 0, as in learning; the "
+            "last rows leave those pairings out."
+            if any_invalid
+            else "No trial's physics failed."
+        )
     )
     title = "Table 7.1: mean standard deviation of the improvements"
     return Section(title, (Table.of(header, rows), Paragraph(note)))

@@ -140,6 +140,11 @@ def test_two_stage_run_measures_every_pairing_and_reports(
     assert "Servo model: `revolve`" in text
     for heading in ("Table 7.1", "Figure 7.5", "Figure 7.6", "0.71", "0.97", "0.91", "0.98"):
         assert heading in text
+    # The note under Table 7.1 points at the invalid-trial rows only when there are some.
+    matrix_rows = [results[f"{g}/body{i}"].records for g in ("random", "evolved") for i in range(3)]
+    invalid = any(r["invalid"] for row in matrix_rows for r in row)
+    assert ("Invalid trials (counted as 0)" in text) == invalid
+    assert ("No trial's physics failed." in text) == (not invalid)
     names = ("fig7_5", "fig7_6", "distance", "learning", "evolution", "robots_random")
     for name in (*names, "robots_evolved"):
         assert (folder / f"swap_{name}.png").stat().st_size > 5000
