@@ -41,7 +41,8 @@ class LearnersParams(JsonParams):
     growth_every: int = declare(
         Integer(low=1), 100, help="a spline gets one more point every n evaluations"
     )
-    # The splines' cycle (mpo-spl, cppn-spl); the thesis gives none: the firmware's default.
+    # The splines' cycle (mpo-spl, cppn-spl); the thesis text gives none. Default: the robot's;
+    # the thesis-faithful scales set its simulator's 5 s (configs/lamarck.toml).
     gait_period_s: float = declare(Number(above=0.0), DEFAULT_PERIOD_S)
 
 
