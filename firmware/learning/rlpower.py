@@ -46,6 +46,10 @@ class RLPowerConfig:
     tau: float = 0.2  # self-adaptation learning rate (C, D)
     period_s: float = DEFAULT_PERIOD_S  # gait period of the proposed splines
     reward_memory: float = 1.0  # ranked rewards are multiplied by this per evaluation
+    # The thesis's simulator's start: random policies (initial_value + N(0, sigma)) until k are
+    # ranked, and A/B's sigma decays only from then on (portaloffreedom/revolve-brain@acd6015
+    # cpp/brain/RLPower.cpp L271-295).
+    random_warmup: bool = False
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -64,6 +68,8 @@ class RLPowerConfig:
         as_float(self.tau, "rlpower tau", low=0.0)
         as_float(self.period_s, "rlpower period_s", low=0.0, low_open=True)
         as_float(self.reward_memory, "rlpower reward_memory", 0.0, 1.0, low_open=True)
+        if not isinstance(self.random_warmup, bool):
+            raise ValueError(f"rlpower random_warmup: {self.random_warmup!r} is not true or false")
 
     @classmethod
     def proof_of_concept(cls, variant: str = "B") -> RLPowerConfig:
@@ -77,7 +83,7 @@ class RLPowerConfig:
 
     @property
     def self_adaptive(self) -> bool:
-        """Variants C and D: self-adaptive global step size."""
+        """Variants C and D: one global step size, mutated before every new policy."""
         return self.variant in ("C", "D")
 
     def growth_every(self) -> int | None:
@@ -254,25 +260,30 @@ class RLPower:
         count = len(self._ranking)
         winners = (binary_tournament(count, self._rng), binary_tournament(count, self._rng))
         mutation = float(self._rng.standard_normal())
-        self._parents = winners if cfg.two_parents else tuple(range(count))
-        parents = [self._ranking[i] for i in self._parents]
-        current = self._current.points
-        mean = exploitation_mean(
-            current, [(p.reward, p.policy.points) for p in parents], cfg.epsilon
-        )
+        warming_up = cfg.random_warmup and count < cfg.ranking_size
+        if cfg.random_warmup and not warming_up:
+            self._variance *= cfg.variance_decay  # the simulator decays sigma before its use
+        # C/D: sigma' = sigma exp(tau N(0,1)) before each new policy (eq. 4.5; the simulator's
+        # RLPower.cpp L264-270: one sigma for the run, not recombined from the parents).
         if cfg.self_adaptive:
-            inherited = exploitation_mean(
-                np.array([self._sigma]),
-                [(p.reward, np.array([p.sigma])) for p in parents],
-                cfg.epsilon,
-            )
-            sigma = float(inherited[0]) * math.exp(cfg.tau * mutation)
+            sigma = self._sigma * math.exp(cfg.tau * mutation)
         else:
             sigma = math.sqrt(self._variance)
+        current = self._current.points
+        if warming_up:
+            self._parents = ()
+            mean = np.full_like(current, cfg.initial_value)
+        else:
+            self._parents = winners if cfg.two_parents else tuple(range(count))
+            parents = [self._ranking[i] for i in self._parents]
+            mean = exploitation_mean(
+                current, [(p.reward, p.policy.points) for p in parents], cfg.epsilon
+            )
         noise = self._rng.standard_normal(current.shape) * sigma
         self._current = SplinePolicy(np.clip(mean + noise, 0.0, 1.0), cfg.period_s)
         self._sigma = sigma
-        self._variance *= cfg.variance_decay
+        if not cfg.random_warmup:
+            self._variance *= cfg.variance_decay
 
     def best(self) -> tuple[dict[str, Any], float] | None:
         """The best policy evaluated so far (as it was evaluated) and its reward."""

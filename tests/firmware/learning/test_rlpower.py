@@ -154,8 +154,9 @@ def test_a_and_c_differ_only_in_the_step_size() -> None:
     assert len(set(c_sigmas)) == 10
 
 
-def test_self_adaptive_sigma_is_inherited_then_mutated() -> None:
-    # C: sigma' = (reward-weighted sigma of the parents) * exp(tau N(0,1)).
+def test_self_adaptive_sigma_is_one_global_step_size_mutated_each_time() -> None:
+    # C: sigma' = sigma exp(tau N(0,1)), the run's one sigma (eq. 4.5 and the thesis's
+    # simulator); the sigmas that made the ranked policies play no part.
     config = RLPowerConfig(variant="C", ranking_size=3, initial_size=2, max_size=2, tau=0.2)
     state = RLPower(1, 5, config).state()
     state["current"] = {"points": [P3], "sigma": 0.04}
@@ -170,12 +171,61 @@ def test_self_adaptive_sigma_is_inherited_then_mutated() -> None:
     # The replica draws what the learner drew: two (unused) tournaments, then N(0,1).
     binary_tournament(3, rng)
     binary_tournament(3, rng)
-    # inherited = 0.04 + [3 (0.10 - 0.04) + 2 (0.01 - 0.04) + 0] / 6 = 0.04 + 0.12 / 6 = 0.06
-    assert learner.sigma == pytest.approx(0.06 * math.exp(0.2 * rng.standard_normal()))
+    assert learner.sigma == pytest.approx(0.04 * math.exp(0.2 * rng.standard_normal()))
     noise = rng.standard_normal((1, 2)) * learner.sigma
     np.testing.assert_allclose(
         learner.ask()["points"], np.clip(np.array([[0.55, 0.4]]) + noise, 0, 1)
     )
+
+
+@pytest.mark.parametrize("variant", ["A", "C"])
+def test_random_warmup_draws_fresh_policies_until_k_are_ranked(variant: str) -> None:
+    # The thesis's simulator: the first k policies are initial_value + N(0, sigma), clipped;
+    # A's schedule starts once k are ranked and decays sigma before using it.
+    config = RLPowerConfig(
+        variant=variant,
+        ranking_size=4,
+        variance=0.09,
+        variance_decay=0.81,
+        initial_value=0.4,
+        initial_sigma=0.3,
+        initial_size=3,
+        max_size=3,
+        random_warmup=True,
+    )
+    learner = RLPower(2, 21, config)
+    rng = np.random.default_rng()
+    rng.bit_generator.state = learner.state()["rng"]
+    sigma = 0.3
+    for told in range(1, 7):
+        before = learner.policy.points
+        learner.tell(float(told))
+        count = min(told, 4)
+        binary_tournament(count, rng)
+        binary_tournament(count, rng)
+        mutation = rng.standard_normal()
+        warming_up = count < 4
+        if variant == "C":
+            sigma *= math.exp(0.2 * mutation)
+        elif not warming_up:
+            sigma *= 0.9
+        assert learner.sigma == pytest.approx(sigma)
+        noise = rng.standard_normal((2, 3)) * sigma
+        if warming_up:
+            assert learner.last_parents == ()
+            expected = np.clip(0.4 + noise, 0, 1)
+        else:
+            ranked = [(p.reward, p.policy.points) for p in learner.ranking]
+            assert learner.last_parents == (0, 1, 2, 3)
+            expected = np.clip(exploitation_mean(before, ranked, 1e-10) + noise, 0, 1)
+        np.testing.assert_allclose(learner.policy.points, expected)
+
+
+def test_random_warmup_round_trips_and_is_checked() -> None:
+    config = RLPowerConfig(random_warmup=True)
+    assert RLPowerConfig.from_json(config.to_json()) == config
+    with pytest.raises(ValueError, match="rlpower random_warmup: 'yes' is not true or false"):
+        RLPowerConfig(random_warmup="yes")  # type: ignore[arg-type]
 
 
 def test_b_and_d_pick_two_parents_by_tournament() -> None:
@@ -266,7 +316,9 @@ def test_each_variant_learns_a_synthetic_gait_shape(variant: str) -> None:
         assert best is not None
         ends.append(distance(np.array(best[0]["points"])))
         assert learner.done
-    assert np.mean(ends) < 0.4 * np.mean(starts)
+    # A/B shrink their sigma on a schedule (about 0.3 and 0.1 of the start distance here); C/D's
+    # one sigma random-walks (eq. 4.5), so they get less close (about 0.55).
+    assert np.mean(ends) < 0.7 * np.mean(starts)
 
 
 def run(
