@@ -45,12 +45,8 @@ def interim_report(
     not exist, or not even the first run is complete.
     """
     loaded = load_study(study, scale, out, config_file)
-    definition, params, folder, database = (
-        loaded.definition,
-        loaded.params,
-        loaded.folder,
-        loaded.database,
-    )
+    definition, params, folder = loaded
+    database = loaded.database
     fields = dataclasses.fields(params) if dataclasses.is_dataclass(params) else ()
     if "runs" not in {f.name for f in fields}:
         raise ValueError(f"study {study}: its tasks are not made in runs, so it has no interim")

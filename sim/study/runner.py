@@ -13,7 +13,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, NamedTuple, TextIO
 
 from sim.study.backends import make_backend
 from sim.study.config import config_path, load_scale
@@ -37,8 +37,7 @@ class StudyOutcome:
     complete: bool
 
 
-@dataclass(frozen=True)
-class LoadedStudy:
+class LoadedStudy(NamedTuple):
     """A study's definition, its parsed scale and the folder of its results."""
 
     definition: Study[Any]
@@ -83,12 +82,8 @@ def run_study(
     if progress is None:
         progress = sys.stderr
     loaded = load_study(study, scale, out, config_file)
-    definition, params, folder, database = (
-        loaded.definition,
-        loaded.params,
-        loaded.folder,
-        loaded.database,
-    )
+    definition, params, folder = loaded
+    database = loaded.database
     label = f"[{study} {scale}]"
     with ResultStore(database, study, scale, definition.params_json(params)) as store:
         results: dict[str, TaskResult] = store.results()
