@@ -115,6 +115,7 @@ def _task_table(
             "scale": meta["scale"],
             "seed": seeds[task_id],
             "wall_s": results[task_id].wall_s,
+            "cpu_s": results[task_id].cpu_s,
             **params,
         }
         _merged(row, flatten(results[task_id].summary), summary_columns(study), "summary")

@@ -30,6 +30,7 @@ def study_named(name: str) -> Study[Any]:
 
 def execute(task: Task) -> TaskResult:
     """Run a task in this process (the function every backend ships to its workers)."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     summary, records = study_named(task.study).run(task)
-    return TaskResult(task.task_id, summary, records, time.perf_counter() - start)
+    wall_s, cpu_s = time.perf_counter() - start, time.process_time() - cpu_start
+    return TaskResult(task.task_id, summary, records, wall_s, cpu_s)

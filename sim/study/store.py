@@ -26,7 +26,8 @@ CREATE TABLE IF NOT EXISTS tasks (
     seed INTEGER NOT NULL,
     summary TEXT NOT NULL,
     wall_s REAL NOT NULL,
-    finished_at REAL NOT NULL
+    finished_at REAL NOT NULL,
+    cpu_s REAL
 );
 CREATE TABLE IF NOT EXISTS records (
     task_id TEXT NOT NULL REFERENCES tasks(task_id),
@@ -47,6 +48,9 @@ class ResultStore:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.executescript(SCHEMA)
+        if not _has_cpu_column(self._db):  # a store made before CPU time was recorded
+            with self._db:
+                self._db.execute("ALTER TABLE tasks ADD COLUMN cpu_s REAL")
         wanted = {"study": study, "scale": scale, "params": canonical_json(params)}
         stored = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
         if stored:
@@ -68,8 +72,16 @@ class ResultStore:
         """Store a finished task and its records atomically."""
         with self._db:
             self._db.execute(
-                "INSERT INTO tasks VALUES (?, ?, ?, ?, ?)",
-                (result.task_id, seed, canonical_json(result.summary), result.wall_s, time.time()),
+                "INSERT INTO tasks (task_id, seed, summary, wall_s, finished_at, cpu_s) "
+                "VALUES (?, ?, ?, ?, ?, ?)",
+                (
+                    result.task_id,
+                    seed,
+                    canonical_json(result.summary),
+                    result.wall_s,
+                    time.time(),
+                    result.cpu_s,
+                ),
             )
             self._db.executemany(
                 "INSERT INTO records VALUES (?, ?, ?)",
@@ -78,17 +90,7 @@ class ResultStore:
 
     def results(self) -> dict[str, TaskResult]:
         """Every stored task, by id."""
-        records: dict[str, list[dict[str, Any]]] = {}
-        for task_id, _, data in self._db.execute(
-            "SELECT task_id, idx, data FROM records ORDER BY task_id, idx"
-        ):
-            records.setdefault(task_id, []).append(json.loads(data))
-        return {
-            task_id: TaskResult(task_id, json.loads(summary), records.get(task_id, []), wall)
-            for task_id, summary, wall in self._db.execute(
-                "SELECT task_id, summary, wall_s FROM tasks"
-            )
-        }
+        return _task_results(self._db)
 
     def close(self) -> None:
         """Close the database."""
@@ -104,6 +106,26 @@ class ResultStore:
         traceback: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def _has_cpu_column(db: sqlite3.Connection) -> bool:
+    return "cpu_s" in {row[1] for row in db.execute("PRAGMA table_info(tasks)")}
+
+
+def _task_results(db: sqlite3.Connection) -> dict[str, TaskResult]:
+    """Every task of a store with its records (cpu_s None where the store has none)."""
+    records: dict[str, list[dict[str, Any]]] = {}
+    for task_id, _, data in db.execute(
+        "SELECT task_id, idx, data FROM records ORDER BY task_id, idx"
+    ):
+        records.setdefault(task_id, []).append(json.loads(data))
+    cpu = "cpu_s" if _has_cpu_column(db) else "NULL"
+    return {
+        task_id: TaskResult(task_id, json.loads(summary), records.get(task_id, []), wall, cpu_s)
+        for task_id, summary, wall, cpu_s in db.execute(
+            f"SELECT task_id, summary, wall_s, {cpu} FROM tasks"
+        )
+    }
 
 
 @contextmanager
@@ -125,15 +147,7 @@ def stored_results(path: Path) -> tuple[dict[str, Any], dict[str, TaskResult]]:
     its tasks (for reports made from another run's results)."""
     with _read_only(path) as db:
         meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
-        records: dict[str, list[dict[str, Any]]] = {}
-        for task_id, _, data in db.execute(
-            "SELECT task_id, idx, data FROM records ORDER BY task_id, idx"
-        ):
-            records.setdefault(task_id, []).append(json.loads(data))
-        results = {
-            task_id: TaskResult(task_id, json.loads(summary), records.get(task_id, []), wall)
-            for task_id, summary, wall in db.execute("SELECT task_id, summary, wall_s FROM tasks")
-        }
+        results = _task_results(db)
     return {
         "study": meta.get("study"),
         "scale": meta.get("scale"),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
 
@@ -23,12 +23,26 @@ class Task:
 
 @dataclass(frozen=True)
 class TaskResult:
-    """A task's summary row and its per-evaluation records (JSON), plus its wall-clock time."""
+    """A task's summary row and its per-evaluation records (JSON), plus its wall-clock time and
+    the CPU time of the process that ran it (None in stores made before it was recorded)."""
 
     task_id: str
     summary: dict[str, Any]
     records: list[dict[str, Any]]
     wall_s: float
+    cpu_s: float | None = None
+
+
+def compute_text(results: Mapping[str, TaskResult]) -> str:
+    """The tasks' summed wall-clock time, and CPU time when every task has it (for reports)."""
+    count = max(len(results), 1)
+    wall = sum(r.wall_s for r in results.values())
+    text = f"{wall / 3600:.2f} h of task time ({wall / count:.0f} s per task)"
+    cpu = [r.cpu_s for r in results.values()]
+    if results and all(c is not None for c in cpu):
+        total = sum(c for c in cpu if c is not None)
+        text += f", {total / 3600:.2f} h of CPU time ({total / count:.0f} s per task)"
+    return text
 
 
 class RobotRuns(Protocol):

@@ -22,7 +22,7 @@ from sim.study.rlpower import thesis_numbers as thesis
 from sim.study.rlpower.fidelity import fidelity_lines, fidelity_report
 from sim.study.rlpower.params import RLPowerParams
 from sim.study.stats import dunn_test, friedman, kruskal_wallis, mean_sd, paired_signed_ranks
-from sim.study.tasks import TaskResult
+from sim.study.tasks import TaskResult, compute_text
 
 ALPHA = 0.05
 SHAPES = (("spider", "spider"), ("gecko", "gecko"), ("snake", "snake"), ("baby", "baby"))
@@ -318,7 +318,6 @@ def write_rlpower_report(
     out.mkdir(parents=True, exist_ok=True)
     robots, algorithms = params.robots, params.algorithms
     bests = _Bests.of(params, results)
-    cpu_s = sum(r.wall_s for r in results.values())
     blocks: list[Block | None] = [
         Paragraph(f"Made by `{command}`." if command else ""),
         Paragraph(
@@ -328,8 +327,7 @@ def write_rlpower_report(
         ),
         Paragraph(
             f"Servo model: `{params.servo}` (sim.world.servo_models); gait period "
-            f"{params.gait_period_s:g} s per spline cycle. Compute: {cpu_s / 3600:.2f} h of "
-            f"task time ({cpu_s / max(len(results), 1):.0f} s per task)."
+            f"{params.gait_period_s:g} s per spline cycle. Compute: {compute_text(results)}."
         ),
         _table_4_3(params, bests.best),
         _table_4_1(params, bests.best) if "A" in algorithms else None,

@@ -16,7 +16,7 @@ from sim.study.registry import study_named
 from sim.study.rlpower.params import parse_params as parse_rlpower
 from sim.study.runner import run_study
 from sim.study.store import ResultStore
-from sim.study.tasks import TaskResult
+from sim.study.tasks import TaskResult, compute_text
 
 RLPOWER_TINY = """
 study = "rlpower"
@@ -104,8 +104,11 @@ def test_local_and_ray_give_identical_numbers_and_a_report(tmp_path: Path) -> No
         a["snake5/A/run0"].records[0]["speed_cm_s"] == a["snake5/D/run0"].records[0]["speed_cm_s"]
     )
     assert a["snake5/A/run0"].records[0] != a["snake5/A/run1"].records[0]
+    # Every task's CPU time is stored (a task steps physics, so it takes some).
+    assert all(r.cpu_s is not None and r.cpu_s > 0.0 for r in (*a.values(), *b.values()))
     assert local.report is not None
     report = local.report.read_text(encoding="utf-8")
+    assert "h of task time" in report and "h of CPU time" in report
     for heading in ("Table 4.3", "Table 4.1", "Table 4.6", "Table 4.5", "Figure 4.2", "Figure 4.3"):
         assert heading in report
     assert "Servo model: `mg90s`" in report and "gait period 1 s" in report
@@ -134,6 +137,30 @@ def test_an_interrupted_run_resumes_without_recomputing(tmp_path: Path) -> None:
     assert whole.complete
     assert _numbers(_stored(tmp_path / "cut", "rlpower", config)) == _numbers(
         _stored(tmp_path / "whole", "rlpower", config)
+    )
+
+
+def test_a_store_made_before_cpu_time_opens_and_records_it_from_then_on(tmp_path: Path) -> None:
+    database = tmp_path / "old.sqlite"
+    with sqlite3.connect(database) as db:
+        db.executescript(
+            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+            "CREATE TABLE tasks (task_id TEXT PRIMARY KEY, seed INTEGER NOT NULL, summary TEXT"
+            " NOT NULL, wall_s REAL NOT NULL, finished_at REAL NOT NULL);"
+            "CREATE TABLE records (task_id TEXT NOT NULL, idx INTEGER NOT NULL, data TEXT NOT"
+            " NULL, PRIMARY KEY (task_id, idx));"
+            "INSERT INTO meta VALUES ('study', 'rlpower'), ('scale', 'ci'), ('params', '{}');"
+            "INSERT INTO tasks VALUES ('old', 1, '{}', 2.5, 0.0);"
+        )
+    with ResultStore(database, "rlpower", "ci", {}) as store:
+        store.add(2, TaskResult("new", {"x": 1}, [{"y": 2}], 3.0, 1.5))
+        results = store.results()
+    assert (results["old"].wall_s, results["old"].cpu_s) == (2.5, None)
+    assert (results["new"].wall_s, results["new"].cpu_s) == (3.0, 1.5)
+    assert results["new"].records == [{"y": 2}]
+    assert compute_text(results) == "0.00 h of task time (3 s per task)"
+    assert compute_text({"new": results["new"]}) == (
+        "0.00 h of task time (3 s per task), 0.00 h of CPU time (2 s per task)"
     )
 
 
